@@ -1,0 +1,134 @@
+"""End-to-end runs of params, simulate and linearize, and their bad-input behaviour."""
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+from cli_helpers import assert_one_line_error, run, run_process
+
+from wblab.trajectory import CSV_HEADER
+
+
+def test_help_imports_no_heavy_library():
+    code = ("import sys, wblab.cli.app; "
+            "print([m for m in ('numpy', 'scipy', 'control', 'matplotlib') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    r = run_process("--help")
+    assert r.returncode == 0 and "simulate" in r.stdout
+
+
+def test_params_table_and_json():
+    r = run("params")
+    assert r.exit_code == 0 and "5.223" in r.stdout and "47.83" in r.stdout
+    j = json.loads(run("params", "--json").stdout)
+    for k in ("g", "l1", "l2", "m1", "m2", "d", "h", "r", "Jx", "Jy", "Jz", "km", "sigma_gyro",
+              "sigma_pixel", "F_e", "pwm_e", "b_theta", "b_phi", "b_psi"):
+        assert k in j
+    assert j["F_e"] == pytest.approx(5.223, abs=1e-3) and j["b_psi"] == pytest.approx(5.993, abs=1e-3)
+
+
+def test_params_override(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text("km = 0.06\n")
+    j = json.loads(run("params", "--params", f, "--json").stdout)
+    assert j["km"] == 0.06 and j["pwm_e"] == pytest.approx(j["F_e"] / 0.12)
+
+
+def test_simulate_open_loop_writes_csv_and_plot(tmp_path):
+    out, png = tmp_path / "run.csv", tmp_path / "run.png"
+    r = run("simulate", "--controller", "open-loop", "--duration", "2", "--out", out, "--plot", png)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert "clipped in 0.0 %" in r.stdout
+    rows = list(csv.reader(out.open()))
+    assert tuple(rows[0]) == CSV_HEADER and len(rows) == 1 + 201
+    assert float(rows[-1][0]) == pytest.approx(2.0)
+    assert abs(float(rows[-1][2])) < 1e-12  # still level
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_simulate_json_summary_and_simplified_model():
+    j = json.loads(run("simulate", "--controller", "none", "--model", "simplified",
+                       "--x0", "20,0,30,0,0,0", "--duration", "1", "--json").stdout)
+    assert j["model"] == "simplified"
+    # Lab 2's initial condition with zero force: the model has θ̈ = 0, roll and yaw stay put.
+    assert j["final_deg"][:3] == pytest.approx([20, 0, 30], abs=1e-9)
+
+
+def test_simulate_student_controller(tmp_path):
+    f = tmp_path / "controller.py"
+    f.write_text(
+        "class Controller:\n"
+        "    def __init__(self, params, ts):\n"
+        "        self.u = (params.m1 * params.l1 - params.m2 * params.l2) * params.g / params.l1 / (2 * params.km)\n"
+        "    def update(self, t, state, ref):\n"
+        "        return self.u, self.u\n"
+    )
+    j = json.loads(run("simulate", "--controller", tmp_path, "--duration", "1", "--json").stdout)
+    assert max(j["max_abs_deg"]) < 1e-9
+
+
+BAD_CONTROLLERS = {
+    "syntax": ("class Controller(:\n", "syntax error"),
+    "missing": ("x = 1\n", "defines no class 'Controller'"),
+    "raises": ("class Controller:\n def __init__(s, p, ts): pass\n def update(s, t, x, r): raise ValueError('boom')\n",
+               "ValueError: boom"),
+    "nan": ("class Controller:\n def __init__(s, p, ts): pass\n def update(s, t, x, r): return float('nan'), 0\n",
+            "non-finite"),
+    "one": ("class Controller:\n def __init__(s, p, ts): pass\n def update(s, t, x, r): return 5\n",
+            "must return two numbers"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(BAD_CONTROLLERS))
+def test_bad_controller_files(tmp_path, kind):
+    src, needle = BAD_CONTROLLERS[kind]
+    f = tmp_path / "controller.py"
+    f.write_text(src)
+    assert_one_line_error(run("simulate", "--controller", f, "--duration", "0.5"), needle)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["simulate", "--x0", "1,2,3"], "--x0"),
+        (["simulate", "--x0", "1,2,3,a,5,6"], "--x0"),
+        (["simulate", "--theta-ref", "square:15"], "--theta-ref"),
+        (["simulate", "--model", "linear"], "--model"),
+        (["simulate", "--duration", "-1"], "--duration"),
+        (["simulate", "--ts", "0"], "--ts"),
+        (["simulate", "--controller", "nosuch"], "--controller"),
+        (["simulate", "--params", "/no/such.toml"], "not found"),
+        (["params", "--params", "/no/such.toml"], "not found"),
+        (["linearize", "--theta-e", "95"], "--theta-e"),
+    ],
+)
+def test_bad_flags(args, needle):
+    assert_one_line_error(run(*args), needle)
+
+
+def test_bad_input_in_a_real_process_exits_2_without_traceback():
+    r = run_process("simulate", "--x0", "1,2")
+    assert_one_line_error(r, "--x0")
+
+
+def test_linearize_json_matches_design_models():
+    j = json.loads(run("linearize", "--json").stdout)
+    for k in ("A_lon", "B_lon", "C_lon", "A_lat", "B_lat", "C_lat", "F_e", "A_full", "B_full"):
+        assert k in j
+    assert j["max_difference"] < 1e-6
+    assert j["B_full"][4][0] == pytest.approx(j["B_lon"][1][0], rel=1e-6)
+    assert j["A_full"][5][0] == pytest.approx(j["A_lat"][3][0], rel=1e-6)
+    tf = j["transfer_functions"]["theta/F_tilde"]
+    assert tf["den"] == pytest.approx([1, 0, 0], abs=1e-9) and tf["num"][-1] == pytest.approx(1.1517, abs=1e-4)
+
+
+def test_linearize_away_from_level():
+    r = run("linearize", "--theta-e", "20")
+    assert r.exit_code == 0 and "θ = 0" in r.stdout
+    j = json.loads(run("linearize", "--theta-e", "20", "--json").stdout)
+    assert j["F_e"] == pytest.approx(5.223 * math.cos(math.radians(20)), abs=1e-3)
+    assert j["A_full"][4][1] == pytest.approx(j["A_lon"][1][0], rel=1e-6)

@@ -1,0 +1,5 @@
+"""``python -m wblab`` runs the command line."""
+
+from wblab.cli.app import main
+
+main()

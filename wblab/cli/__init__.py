@@ -1,0 +1,1 @@
+"""The ``wblab`` command line: one thin module per subcommand over the library."""

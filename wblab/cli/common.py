@@ -1,0 +1,91 @@
+"""What every subcommand shares: one-line errors with exit status 2, and parsing of common flags.
+
+Nothing here imports numpy, scipy, control or matplotlib: ``wblab --help`` must stay fast.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+from typing import Any, Callable
+
+import typer
+
+from wblab.errors import WblabError
+
+STATE = {"debug": False}
+EXIT_BAD_INPUT = 2
+
+
+def error_line(message: str) -> None:
+    """Print one error line to stderr."""
+    from rich.console import Console
+
+    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold red]error:[/] {message}")
+
+
+def friendly(func: Callable) -> Callable:
+    """Turn a :class:`WblabError` raised by a command into one line on stderr and exit status 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any):
+        try:
+            return func(*args, **kwargs)
+        except WblabError as exc:
+            if STATE["debug"]:
+                raise
+            error_line(str(exc))
+            raise typer.Exit(EXIT_BAD_INPUT) from None
+
+    return wrapper
+
+
+def parse_numbers(text: str, n: int, flag: str, what: str) -> list[float]:
+    """``n`` comma-separated finite numbers, or a one-line error naming ``flag``."""
+    parts = [s.strip() for s in text.split(",")]
+    if len(parts) != n:
+        raise WblabError(f"{flag}: expected {n} comma-separated numbers ({what}), got {text!r}")
+    out = []
+    for s in parts:
+        try:
+            v = float(s)
+        except ValueError:
+            raise WblabError(f"{flag}: {s!r} is not a number (expected {what})") from None
+        if not math.isfinite(v):
+            raise WblabError(f"{flag}: {s!r} is not finite (expected {what})")
+        out.append(v)
+    return out
+
+
+def parse_x0(text: str | None) -> list[float]:
+    """``--x0``: six numbers in degrees and degrees per second, state order (φ, θ, ψ, φ̇, θ̇, ψ̇)."""
+    if text is None:
+        return [0.0] * 6
+    return [math.radians(v) for v in parse_numbers(text, 6, "--x0", "φ,θ,ψ in ° and φ̇,θ̇,ψ̇ in °/s")]
+
+
+def positive(value: float, flag: str) -> float:
+    """A strictly positive finite number, or a one-line error naming ``flag``."""
+    if not (math.isfinite(value) and value > 0):
+        raise WblabError(f"{flag}: expected a positive number, got {value:g}")
+    return value
+
+
+def print_json(obj: Any) -> None:
+    """One JSON object on stdout (numpy values turned into plain numbers)."""
+
+    def default(o: Any):
+        if hasattr(o, "tolist"):
+            return o.tolist()
+        raise TypeError(f"not JSON serializable: {type(o).__name__}")
+
+    sys.stdout.write(json.dumps(obj, default=default, indent=2) + "\n")
+
+
+def console():
+    """The stdout console for tables."""
+    from rich.console import Console
+
+    return Console(highlight=False)

@@ -1,0 +1,92 @@
+"""``wblab simulate``: fly a controller on the plant, summarise, write CSV and plot (labs 2, 3, 5–7)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from wblab.cli.common import console, friendly, parse_x0, positive, print_json
+from wblab.cli.params_cmd import PARAMS_HELP
+from wblab.controllers.registry import CONTROLLER_HELP
+from wblab.signals import SYNTAX_HELP
+
+
+def register(app: typer.Typer) -> None:
+    app.command("simulate", help=_HELP)(simulate)
+
+
+_HELP = (
+    "Simulate the whirlybird in closed loop at the loop rate and print a summary.\n\n"
+    + SYNTAX_HELP
+    + "\n\nExample: wblab simulate --controller open-loop --duration 5 --plot run.png"
+)
+
+
+@friendly
+def simulate(
+    controller: str = typer.Option("open-loop", "--controller", "-c", help=CONTROLLER_HELP),
+    model: str = typer.Option("full", "--model", help="full (eq. 3.3) | simplified (Lab 2, θ̈ = 0)."),
+    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
+    x0: Optional[str] = typer.Option(
+        None, "--x0", help="Initial state φ,θ,ψ,φ̇,θ̇,ψ̇ in degrees and degrees/s (default all 0)."
+    ),
+    theta_ref: str = typer.Option("0", "--theta-ref", help="Pitch reference (degrees, syntax below)."),
+    psi_ref: str = typer.Option("0", "--psi-ref", help="Yaw reference (degrees, syntax below)."),
+    duration: float = typer.Option(10.0, "--duration", help="Simulated time (s)."),
+    ts: float = typer.Option(0.01, "--ts", help="Loop period (s); the hardware default is 0.01."),
+    substeps: int = typer.Option(1, "--substeps", help="RK4 steps per loop period."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the run as CSV (SI units)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of angles and PWM."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+) -> None:
+    from wblab.controllers.registry import make_controller
+    from wblab.params import load_params
+    from wblab.signals import parse_signal
+    from wblab.sim import simulate as run
+    from wblab.summary import summarize
+
+    positive(duration, "--duration")
+    positive(ts, "--ts")
+    p = load_params(params_file)
+    ctrl, name = make_controller(controller, p, ts)
+    traj = run(
+        ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
+        theta_ref=parse_signal(theta_ref, "--theta-ref"), psi_ref=parse_signal(psi_ref, "--psi-ref"),
+        model=model, substeps=substeps, name=name,
+    )
+    if out:
+        traj.write_csv(out)
+    if plot:
+        from wblab.viz.plots import plot_trajectory
+
+        plot_trajectory(traj, plot)
+    summary = summarize(traj)
+    if as_json:
+        print_json(summary)
+        return
+    _print_summary(summary, out, plot)
+
+
+def _print_summary(s: dict, out: Path | None, plot: Path | None) -> None:
+    from rich.table import Table
+
+    c = console()
+    t = Table(title=f"{s['controller']} on the {s['model']} model, {s['duration']:g} s at "
+                    f"{1 / s['ts']:g} Hz")
+    t.add_column("")
+    for name in ("φ", "θ", "ψ"):
+        t.add_column(name, justify="right")
+    t.add_row("final angle (deg)", *(f"{v:.3f}" for v in s["final_deg"][:3]))
+    t.add_row("final rate (deg/s)", *(f"{v:.3f}" for v in s["final_deg"][3:]))
+    t.add_row("largest |angle| (deg)", *(f"{v:.3f}" for v in s["max_abs_deg"]))
+    c.print(t)
+    c.print(f"PWM clipped in {100 * s['clipped_fraction']:.1f} % of loop periods; "
+            f"mean PWM (u_l, u_r) = ({s['mean_pwm'][0]:.2f}, {s['mean_pwm'][1]:.2f})")
+    if s["pitch_near_singular"]:
+        c.print("[yellow]warning:[/] the pitch went past 85°, close to the model's singularity "
+                "at 90°; the real head hits its stop first (see \\[stops] in the parameter file).")
+    for path, what in ((out, "trajectory"), (plot, "plot")):
+        if path:
+            c.print(f"wrote {what}: {path}")

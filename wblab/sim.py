@@ -1,0 +1,155 @@
+"""The closed loop of the guide's Figure 3.2: at each loop period the controller sees the (measured)
+state and the references, its PWM is held over the period, and the plant moves on.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Protocol, Sequence
+
+import numpy as np
+
+from wblab.dynamics import State
+from wblab.errors import WblabError
+from wblab.params import Params
+from wblab.plant import Plant, clip_pwm
+from wblab.signals import Signal, constant
+from wblab.trajectory import Trajectory
+
+
+class ControllerLike(Protocol):
+    def update(self, t: float, state: Sequence[float], ref: tuple[float, float]): ...
+
+
+class PlantDiverged(WblabError):
+    """The plant's state stopped being finite: usually the pitch reached ±90°, where Euler angles
+    are singular (the real head would have hit its stop long before)."""
+
+    def __init__(self, message: str, t: float) -> None:
+        super().__init__(message)
+        self.t = t
+
+
+class ControllerError(WblabError):
+    """The controller raised or returned something that is not two finite PWM numbers."""
+
+    def __init__(self, message: str, kind: str, t: float) -> None:
+        super().__init__(message)
+        self.kind = kind  # "exception" or "bad_output", the grader's verdict kinds
+        self.t = t
+
+
+def check_command(out, t: float, who: str = "controller") -> tuple[float, float]:
+    """The controller's return value as two finite floats, or a :class:`ControllerError`."""
+    try:
+        u_l, u_r = out
+        u_l, u_r = float(u_l), float(u_r)
+    except Exception:
+        raise ControllerError(
+            f"{who}: update() must return two numbers (u_left, u_right), got {_short(out)} "
+            f"at t = {t:.2f} s",
+            "bad_output",
+            t,
+        ) from None
+    if not (math.isfinite(u_l) and math.isfinite(u_r)):
+        raise ControllerError(
+            f"{who}: update() returned a non-finite PWM ({u_l}, {u_r}) at t = {t:.2f} s",
+            "bad_output",
+            t,
+        )
+    return u_l, u_r
+
+
+def _short(v) -> str:
+    s = repr(v)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+@dataclass(frozen=True)
+class GaussianSensor:
+    """Encoder readings with zero-mean Gaussian noise (σ on angles in rad, on rates in rad/s),
+    drawn from a generator seeded once, so a run is reproducible."""
+
+    sigma_angle: float = 0.0
+    sigma_rate: float = 0.0
+    seed: int = 0
+
+    def make(self) -> Callable[[float, State], tuple[float, ...]]:
+        rng = np.random.default_rng(self.seed)
+        sig = np.array([self.sigma_angle] * 3 + [self.sigma_rate] * 3)
+
+        def measure(t: float, x: State) -> tuple[float, ...]:
+            return tuple((np.asarray(x) + sig * rng.standard_normal(6)).tolist())
+
+        return measure
+
+
+def simulate(
+    controller: ControllerLike,
+    params: Params,
+    *,
+    duration: float,
+    ts: float = 0.01,
+    x0: Sequence[float] | None = None,
+    theta_ref: Signal | None = None,
+    psi_ref: Signal | None = None,
+    model: str = "full",
+    substeps: int = 1,
+    sensor: GaussianSensor | None = None,
+    name: str = "controller",
+) -> Trajectory:
+    """Fly ``controller`` on the plant for ``duration`` seconds at loop period ``ts``.
+
+    The controller is called at t_k = k·Ts for k = 0 … round(duration/Ts), each command held over
+    one period (zero-order hold, as the hardware does) and clipped to [0, 100] by the plant.
+    """
+    if not (duration > 0 and math.isfinite(duration)):
+        raise WblabError(f"--duration: expected a positive number of seconds, got {duration!r}")
+    if not (ts > 0 and math.isfinite(ts)) or ts > duration:
+        raise WblabError(f"--ts: expected a loop period in (0, duration] seconds, got {ts!r}")
+    plant = Plant(params, model=model, substeps=substeps)
+    theta_ref = theta_ref or constant(0.0)
+    psi_ref = psi_ref or constant(0.0)
+    x: State = tuple(float(v) for v in (x0 if x0 is not None else (0.0,) * 6))  # type: ignore
+    if len(x) != 6:
+        raise WblabError(f"--x0: expected six numbers (φ, θ, ψ, φ̇, θ̇, ψ̇), got {len(x)}")
+    measure = sensor.make() if sensor else None
+    n = int(round(duration / ts)) + 1
+    t_arr = np.arange(n) * ts
+    xs = np.empty((n, 6))
+    us = np.empty((n, 2))
+    cmds = np.empty((n, 2))
+    refs = np.empty((n, 2))
+    update = controller.update
+    for k in range(n):
+        t = float(t_arr[k])
+        ref = (theta_ref(t), psi_ref(t))
+        seen = measure(t, x) if measure else x
+        try:
+            out = update(t, seen, ref)
+        except Exception as exc:  # any failure of the controller's own code
+            raise ControllerError(
+                f"{name}: update() raised {type(exc).__name__}: {exc} at t = {t:.2f} s",
+                "exception",
+                t,
+            ) from exc
+        u_l, u_r = check_command(out, t, name)
+        xs[k] = x
+        cmds[k] = (u_l, u_r)
+        us[k] = (clip_pwm(u_l), clip_pwm(u_r))
+        refs[k] = ref
+        if k + 1 < n:
+            x = plant.advance(x, u_l, u_r, ts)
+            if not math.isfinite(sum(x)):
+                raise PlantDiverged(
+                    f"the simulated state became non-finite after t = {t:.2f} s (pitch reached "
+                    "±90°, where the Euler-angle model is singular); add mechanical stops to the "
+                    "parameter file ([stops] theta = [low, high]) or shorten --duration",
+                    t,
+                )
+    return Trajectory(
+        t=t_arr, x=xs, u=us, ref=refs, u_cmd=cmds,
+        meta={"model": model, "ts": ts, "substeps": substeps, "params": params.name,
+              "theta_ref": theta_ref.describe(), "psi_ref": psi_ref.describe(), "controller": name},
+    )

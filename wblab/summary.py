@@ -1,0 +1,23 @@
+"""The short account of a run that ``simulate`` prints (and a notebook can ask for)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wblab.trajectory import Trajectory
+
+
+def summarize(traj: Trajectory) -> dict:
+    """Final state (deg, deg/s), largest |φ|, |θ|, |ψ| (deg), clipping, mean PWM."""
+    return {
+        "controller": traj.meta.get("controller", ""),
+        "model": traj.meta.get("model", ""),
+        "duration": float(traj.t[-1]),
+        "ts": traj.ts,
+        "final_deg": np.degrees(traj.x[-1]).tolist(),
+        "max_abs_deg": np.degrees(np.max(np.abs(traj.x[:, :3]), axis=0)).tolist(),
+        "clipped_fraction": traj.clipped_fraction(),
+        "mean_pwm": np.mean(traj.u, axis=0).tolist(),
+        # Past about 85° of pitch the Euler-angle model nears its singularity at 90°.
+        "pitch_near_singular": bool(np.max(np.abs(traj.x[:, 1])) > np.radians(85.0)),
+    }
