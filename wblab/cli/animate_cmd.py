@@ -1,0 +1,125 @@
+"""``wblab animate`` (Lab 1: draw the whirlybird at a pose, or play a run) and ``wblab fly``
+(Lab 2 item 5: fly the plant live with F and τ sliders)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from wblab.cli.common import friendly
+from wblab.cli.params_cmd import PARAMS_HELP
+
+_ANIMATE_HELP = (
+    "Draw the 3D whirlybird (guide Lab 1): one pose from --phi/--theta/--psi (degrees), or a run "
+    "written by `wblab simulate --out` (--trajectory). With --out the picture (.png, .svg, .pdf) "
+    "or animation (.gif, .mp4; .mp4 needs ffmpeg) goes to a file; without it a window opens, with "
+    "sliders for a pose or play/pause for a run. Frame: i along the rod to the head, j right, "
+    "k down; R = Rz(ψ)Ry(θ)Rx(φ). The left rotor is red, the right one green.\n\n"
+    "Examples: wblab animate --phi 20 --theta 10 --psi 30 --out pose.png;  "
+    "wblab animate --trajectory run.csv --out run.gif --speed 2"
+)
+_FLY_HELP = (
+    "Fly the whirlybird live (guide Lab 2 item 5): sliders for total force F and torque τ, "
+    "mixed to PWM by eqs. 3.5–3.6 and clipped to [0, 100], drive the full plant in real time. "
+    "Starts level at F = F_e (≈ 5.22 N with Appendix A; the guide's 1.73 N is a typo). Without "
+    "\\[stops] in the parameter file, pitch is stopped at +80° and where the head meets the ground."
+)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("animate", help=_ANIMATE_HELP)(animate)
+    app.command("fly", help=_FLY_HELP)(fly)
+
+
+@friendly
+def animate(
+    phi: Optional[float] = typer.Option(None, "--phi", help="Roll φ (degrees) of the pose."),
+    theta: Optional[float] = typer.Option(None, "--theta", help="Pitch θ (degrees) of the pose."),
+    psi: Optional[float] = typer.Option(None, "--psi", help="Yaw ψ (degrees) of the pose."),
+    trajectory: Optional[Path] = typer.Option(
+        None, "--trajectory", "-t", help="A run's CSV from `wblab simulate --out` to play."),
+    out: Optional[Path] = typer.Option(
+        None, "--out", "-o", help="Write a file: .png/.svg/.pdf for a pose, .gif/.mp4 for a run."),
+    fps: float = typer.Option(20.0, "--fps", help="Frames per second of a run, in (0, 100]."),
+    speed: float = typer.Option(1.0, "--speed", help="Speed-up factor of a run (2 = twice as fast)."),
+    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
+    interactive: bool = typer.Option(
+        False, "--interactive", "-i", help="Fly it live with F and τ sliders (same as `wblab fly`)."),
+) -> None:
+    from wblab.errors import WblabError
+    from wblab.params import load_params
+    from wblab.viz.animate import check_rate
+
+    check_rate(fps, speed)
+    angles = {"--phi": phi, "--theta": theta, "--psi": psi}
+    for flag, v in angles.items():
+        if v is not None and not math.isfinite(v):
+            raise WblabError(f"{flag}: expected a finite angle in degrees, got {v:g}")
+    posed = [flag for flag, v in angles.items() if v is not None]
+    if interactive and (trajectory or out or posed):
+        raise WblabError("--interactive flies the whirlybird live in a window; it takes no "
+                         "--trajectory, --out or pose angles")
+    if trajectory and posed:
+        raise WblabError(f"{posed[0]}: a pose cannot be combined with --trajectory (the run sets "
+                         "the angles)")
+    p = load_params(params_file)
+    if interactive:
+        from wblab.viz.fly import fly as fly_window
+
+        fly_window(p)
+        return
+    if trajectory:
+        _run(p, trajectory, out, fps, speed)
+        return
+    rad = [math.radians(v or 0.0) for v in (phi, theta, psi)]
+    if out is None:
+        from wblab.viz.animate import show_pose
+
+        show_pose(p, *rad)
+        return
+    from wblab.viz.animate import render_pose
+
+    render_pose(out, p, *rad)
+    typer.echo(f"wrote pose: {out}")
+
+
+def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> None:
+    from wblab.trajectory import read_csv
+
+    traj = read_csv(trajectory)
+    if out is None:
+        from wblab.viz.animate import play_trajectory
+
+        play_trajectory(traj, p, fps, speed)
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    from wblab.viz.animate import animate_trajectory
+
+    # On stderr, like any progress meter, and only on a terminal: a log or a pipe gets just the
+    # one "wrote" line. Transient, so the bar is gone once the file is written.
+    err = Console(stderr=True)
+    with Progress("writing frames", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  console=err, transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task("frames", total=None)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress)
+    typer.echo(f"wrote animation: {out} ({n} frames at {fps:g} fps, {speed:g}× speed)")
+
+
+@friendly
+def fly(
+    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
+    model: str = typer.Option("full", "--model", help="full (eq. 3.3) | simplified (Lab 2, θ̈ = 0)."),
+) -> None:
+    from wblab.params import load_params
+    from wblab.viz.fly import fly as fly_window
+
+    fly_window(load_params(params_file), model=model)
