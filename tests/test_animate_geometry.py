@@ -142,7 +142,8 @@ def test_parts_follow_the_parameters():
     base = parts["base"].vertices
     assert base[:, 2].max() == pytest.approx(small.h)  # the base sits on the ground, h below
     rod = parts["rod"].vertices
-    assert rod[:, 0].min() == pytest.approx(-small.l2) and rod[:, 0].max() == pytest.approx(small.l1)
+    assert rod[:, 0].min() == pytest.approx(-small.l2)
+    assert rod[:, 0].max() == pytest.approx(small.l1)
     kp = key_points(small, 0.0, 0.0, 0.0)
     assert np.allclose(kp["rotor_right"], [0.5, 0.1, 0.0])
     ring = parts["rotor_right"].vertices

@@ -1,4 +1,4 @@
-"""Lab 1's pictures and animations (Agg), the live Lab 2 flight, and `wblab animate` / `wblab fly`."""
+"""Lab 1's pictures and animations (Agg), Lab 2's live flight, `wblab animate` and `wblab fly`."""
 
 import math
 import shutil
@@ -90,7 +90,8 @@ def test_frame_indices_pick_the_nearest_samples():
 def test_gif_of_a_short_run_has_the_expected_frames(tmp_path):
     out = tmp_path / "run.gif"
     calls = []
-    n = animate_trajectory(_trajectory(1.0), out, P, fps=20, progress=lambda d, t: calls.append((d, t)))
+    n = animate_trajectory(_trajectory(1.0), out, P, fps=20,
+                           progress=lambda done, total: calls.append((done, total)))
     assert n == 21
     assert calls == [(k, 21) for k in range(1, 22)]
     with Image.open(out) as im:
@@ -251,7 +252,8 @@ def test_cli_trajectory_gif(tmp_path, run_csv):
 
 def test_cli_simulate_then_animate(tmp_path):
     csv = tmp_path / "sim.csv"
-    assert run("simulate", "--duration", "0.5", "--x0", "20,0,30,0,0,0", "--out", csv).exit_code == 0
+    r = run("simulate", "--duration", "0.5", "--x0", "20,0,30,0,0,0", "--out", csv)
+    assert r.exit_code == 0, r.stdout + r.stderr
     r = run("animate", "-t", csv, "-o", tmp_path / "sim.gif", "--speed", "5", "--fps", "20")
     assert r.exit_code == 0 and "3 frames" in r.stdout, r.stdout + r.stderr
 
@@ -294,7 +296,8 @@ def test_cli_mp4_without_ffmpeg(tmp_path, run_csv, monkeypatch):
 @pytest.mark.parametrize("args, needle", [
     (["animate"], "--out FILE"), (["animate", "--phi", "5"], "--out FILE"),
     (["animate", "-t", "{csv}"], "--out FILE"),
-    (["fly"], "wblab animate --trajectory"), (["animate", "--interactive"], "flying needs a window"),
+    (["fly"], "wblab animate --trajectory"),
+    (["animate", "--interactive"], "flying needs a window"),
 ])
 def test_cli_without_a_window_says_what_to_do(monkeypatch, run_csv, display, args, needle):
     # No display at all, or a display but matplotlib's non-interactive Agg backend (conftest).

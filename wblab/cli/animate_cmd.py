@@ -24,7 +24,9 @@ _ANIMATE_HELP = (
 _FLY_HELP = (
     "Fly the whirlybird live (guide Lab 2 item 5): sliders for total force F and torque τ, "
     "mixed to PWM by eqs. 3.5–3.6 and clipped to [0, 100], drive the full plant in real time. "
-    "Starts level at F = F_e (≈ 5.22 N with Appendix A; the guide's 1.73 N is a typo). Without "
+    "Starts level at F = F_e (≈ 5.22 N with Appendix A; the guide's 1.73 N is a typo). The τ "
+    "slider spans ±5 PWM of motor difference (≈ ±0.049 N·m): roll is a double integrator, so "
+    "small torques already roll fast. Without "
     "\\[stops] in the parameter file, pitch is stopped at +80° and where the head meets the ground."
 )
 
@@ -44,10 +46,10 @@ def animate(
     out: Optional[Path] = typer.Option(
         None, "--out", "-o", help="Write a file: .png/.svg/.pdf for a pose, .gif/.mp4 for a run."),
     fps: float = typer.Option(20.0, "--fps", help="Frames per second of a run, in (0, 100]."),
-    speed: float = typer.Option(1.0, "--speed", help="Speed-up factor of a run (2 = twice as fast)."),
+    speed: float = typer.Option(1.0, "--speed", help="Speed-up factor (2 = twice as fast)."),
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     interactive: bool = typer.Option(
-        False, "--interactive", "-i", help="Fly it live with F and τ sliders (same as `wblab fly`)."),
+        False, "--interactive", "-i", help="Fly it live with F and τ sliders (= `wblab fly`)."),
 ) -> None:
     from wblab.errors import WblabError
     from wblab.params import load_params
@@ -95,6 +97,11 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> 
 
         play_trajectory(traj, p, fps, speed)
         return
+    write_animation(traj, out, p, fps, speed)
+
+
+def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -> None:
+    """Write ``traj`` as a GIF/MP4 with a progress bar (also used by ``simulate --animate``)."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
@@ -117,7 +124,8 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> 
 @friendly
 def fly(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
-    model: str = typer.Option("full", "--model", help="full (eq. 3.3) | simplified (Lab 2, θ̈ = 0)."),
+    model: str = typer.Option("full", "--model",
+                              help="full (eq. 3.3) | simplified (Lab 2, θ̈ = 0)."),
 ) -> None:
     from wblab.params import load_params
     from wblab.viz.fly import fly as fly_window

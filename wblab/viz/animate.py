@@ -24,7 +24,7 @@ Progress = Callable[[int, int], None]
 MOVIE_SUFFIXES = (".gif", ".mp4")
 FPS_MAX = 100.0  # the loop rate: more frames than samples would only repeat samples
 # 480 × 400 pixels: big enough to read the pose and the labels, small enough to stay fast.
-_MOVIE_SIZE, _MOVIE_DPI = (6.0, 5.0), 80
+MOVIE_SIZE, MOVIE_DPI = (6.0, 5.0), 80
 
 
 def check_rate(fps: float, speed: float) -> None:
@@ -101,7 +101,7 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     if not path.parent.is_dir():
         raise WblabError(f"--out: {path}: the folder {path.parent} does not exist")
     indices = frame_indices(traj.t, fps, speed)
-    scene = WhirlybirdScene(params, file_figure(_MOVIE_SIZE, _MOVIE_DPI))
+    scene = WhirlybirdScene(params, file_figure(MOVIE_SIZE, MOVIE_DPI))
     sink = _gif_frames if suffix == ".gif" else _mp4_frames
     total = len(indices)
     try:
@@ -117,25 +117,37 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     return total
 
 
-@contextlib.contextmanager
-def _gif_frames(fig, path: Path, fps: float) -> Iterator[Callable[[], None]]:
-    # Each frame is mapped onto the first frame's palette as it is grabbed: a quarter of the
-    # memory of keeping RGBA frames, no per-frame palette search, and no colour flicker.
-    from PIL import Image
+class GifFrames:
+    """Frames of a GIF, each mapped onto the first frame's palette as it is grabbed: a quarter of
+    the memory of keeping RGBA frames, no per-frame palette search, and no colour flicker."""
 
-    frames: list = []
-    canvas = fig.canvas
+    def __init__(self, fps: float) -> None:
+        self.fps = fps
+        self.frames: list = []
 
-    def grab() -> None:
+    def grab(self, fig) -> None:
+        """Draw ``fig`` (an Agg canvas) and keep the picture as the next frame."""
+        from PIL import Image
+
+        canvas = fig.canvas
         canvas.draw()
         rgb = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(),
                                "raw", "RGBA", 0, 1).convert("RGB")
-        palette = frames[0] if frames else rgb.quantize(255, method=Image.Quantize.MEDIANCUT)
-        frames.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
+        palette = self.frames[0] if self.frames else rgb.quantize(
+            255, method=Image.Quantize.MEDIANCUT)
+        self.frames.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
 
-    yield grab
-    frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
-                   duration=round(1000.0 / fps), optimize=False)
+    def save(self, path: Path | str) -> None:
+        """Write the frames as a looping GIF at ``fps`` (delays are whole milliseconds)."""
+        self.frames[0].save(path, save_all=True, append_images=self.frames[1:], loop=0,
+                            duration=round(1000.0 / self.fps), optimize=False)
+
+
+@contextlib.contextmanager
+def _gif_frames(fig, path: Path, fps: float) -> Iterator[Callable[[], None]]:
+    gif = GifFrames(fps)
+    yield lambda: gif.grab(fig)
+    gif.save(path)
 
 
 @contextlib.contextmanager
@@ -187,9 +199,9 @@ def trajectory_player(scene: WhirlybirdScene, traj: Trajectory, fps: float = 20,
     check_rate(fps, speed)
     fig = scene.fig
     indices = frame_indices(traj.t, fps, speed)
-    slider = Slider(fig.add_axes((0.2, 0.05, 0.55, 0.03)), "frame", 0, len(indices) - 1,
+    slider = Slider(fig.add_axes((0.2, 0.05, 0.5, 0.03)), "frame", 0, len(indices) - 1,
                     valinit=0, valstep=1)
-    button = Button(fig.add_axes((0.8, 0.04, 0.12, 0.05)), "pause")
+    button = Button(fig.add_axes((0.84, 0.04, 0.12, 0.05)), "pause")
     timer = fig.canvas.new_timer(interval=max(1, round(1000.0 / fps)))
     playing = [True]
 

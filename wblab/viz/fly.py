@@ -12,7 +12,7 @@ from dataclasses import replace
 
 from wblab.dynamics import State
 from wblab.mixing import pwm_from_force_torque
-from wblab.params import PWM_MAX, Params
+from wblab.params import Params
 from wblab.plant import Plant, clip_pwm
 
 # The Euler-angle model is singular at θ = ±90° (guide §3), and a slider held at full force would
@@ -21,6 +21,10 @@ PITCH_LIMIT = math.radians(80.0)
 # After a stall of the window (dragging it, a slow redraw) the physics does not try to catch up
 # more than this much simulated time in one tick.
 MAX_CATCH_UP = 0.25
+# The τ slider spans ±5 PWM of difference between the motors (±0.049 N·m with Appendix A), not
+# the ±1 N·m the motors could give: roll is a double integrator on 1/J_x ≈ 213 (N·m·s²)⁻¹, so a
+# full-range slider would spin the head round at the first touch.
+TAU_SLIDER_PWM = 5.0
 NO_WINDOW = ("flying needs a window; without one, simulate a run and animate it: wblab simulate "
              "--out run.csv, then wblab animate --trajectory run.csv --out run.gif")
 
@@ -106,11 +110,13 @@ def flight_controls(scene, flight: LiveFlight, fps: float = 30.0) -> dict:
     from matplotlib.widgets import Button, Slider
 
     p, fig = flight.params, scene.fig
-    f_max = 2.0 * PWM_MAX * p.km
-    tau_max = p.d * PWM_MAX * p.km  # one motor full, the other off
-    F = Slider(fig.add_axes((0.2, 0.09, 0.55, 0.03)), "F (N)", 0.0, f_max, valinit=flight.F)
-    tau = Slider(fig.add_axes((0.2, 0.04, 0.55, 0.03)), "τ (N·m)", -tau_max, tau_max, valinit=0.0)
-    reset = Button(fig.add_axes((0.8, 0.04, 0.12, 0.08)), "reset")
+    f_max = p.F_max_total
+    tau_max = p.d * p.km * TAU_SLIDER_PWM
+    F = Slider(fig.add_axes((0.2, 0.09, 0.5, 0.03)), "F (N)", 0.0, f_max, valinit=flight.F,
+               valfmt="%.3f")
+    tau = Slider(fig.add_axes((0.2, 0.04, 0.5, 0.03)), "τ (N·m)", -tau_max, tau_max,
+                 valinit=0.0, valfmt="%+.4f")
+    reset = Button(fig.add_axes((0.84, 0.04, 0.12, 0.08)), "reset")
     readout = fig.text(0.02, 0.86, "", family="monospace", fontsize=9, va="top")
     timer = fig.canvas.new_timer(interval=max(1, round(1000.0 / fps)))
     clock = [time.perf_counter()]

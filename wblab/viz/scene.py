@@ -123,13 +123,14 @@ class WhirlybirdScene:
             polys = self._polys(part, phi, theta, psi)
             art.set_verts(polys)
             art.set_facecolor(self._shade(part, polys))
-        lines = [f"φ {np.degrees(phi):7.1f}°  θ {np.degrees(theta):7.1f}°  ψ {np.degrees(psi):7.1f}°"]
+        deg = np.degrees
+        lines = [f"φ {deg(phi):7.1f}°  θ {deg(theta):7.1f}°  ψ {deg(psi):7.1f}°"]
         if t is not None:
             lines.insert(0, f"t = {t:7.2f} s")
         if ref is not None:
             head = ned_to_plot(key_points(self.params, 0.0, ref[0], ref[1])["head"])
             self._ghost.set_data_3d([0.0, head[0]], [0.0, head[1]], [0.0, head[2]])
-            lines.append(f"θ_ref {np.degrees(ref[0]):5.1f}°  ψ_ref {np.degrees(ref[1]):5.1f}°  "
+            lines.append(f"θ_ref {deg(ref[0]):5.1f}°  ψ_ref {deg(ref[1]):5.1f}°  "
                          "(dashed)")
         self._ghost.set_visible(ref is not None)
         self._label.set_text("\n".join(lines))

@@ -1,4 +1,5 @@
-"""The whirlybird as vertices and faces (guide §1.4, Figure 1.7) and the rotations that pose it (§1.3).
+"""The whirlybird as vertices and faces (guide §1.4, Figure 1.7), and the rotations that pose it
+(guide §1.3).
 
 Pure numpy, no drawing: the scene (``wblab.viz.scene``) and the tests both use these functions, so
 what the tests check is exactly what is drawn. Frame (SPEC.md): origin at the pivot, i along the
@@ -152,8 +153,9 @@ def whirlybird_parts(p: Params) -> tuple[Part, ...]:
     ), (0.95, 0.6, 0.15), "head"))
     # Navigation-light colours, so left and right can be told apart at a glance: red on the left
     # (port), green on the right (starboard).
-    parts.append(Part("rotor_left", *disc((0.0, -p.d, lift), p.r), (0.85, 0.15, 0.15), "head", 0.75))
-    parts.append(Part("rotor_right", *disc((0.0, p.d, lift), p.r), (0.15, 0.7, 0.2), "head", 0.75))
+    for name, side, color in (("rotor_left", -p.d, (0.85, 0.15, 0.15)),
+                              ("rotor_right", p.d, (0.15, 0.7, 0.2))):
+        parts.append(Part(name, *disc((0.0, side, lift), p.r), color, "head", 0.75))
     return tuple(parts)
 
 
@@ -186,7 +188,7 @@ def polygons(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def face_normals(polys: np.ndarray) -> np.ndarray:
     """Unit normals (m, 3) of planar convex polygons (m, k, 3), from corners 0, 1 and k/2."""
     a = polys[:, 1] - polys[:, 0]
-    b = polys[:, polys.shape[1] // 2] - polys[:, 0]  # a far corner: adjacent n-gon edges are nearly parallel
+    b = polys[:, polys.shape[1] // 2] - polys[:, 0]  # far corner: n-gon edges are near parallel
     n = np.cross(a, b)
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
 
