@@ -7,9 +7,21 @@ import numpy as np
 from wblab.trajectory import Trajectory
 
 
-def summarize(traj: Trajectory) -> dict:
-    """Final state (deg, deg/s), largest |φ|, |θ|, |ψ| (deg), clipping, mean PWM."""
+def step_report(traj: Trajectory, theta_ref=None, psi_ref=None) -> dict[str, list[dict]]:
+    """Step metrics (:mod:`wblab.metrics`) of every step or square-wave edge of each reference."""
+    from wblab.metrics import edge_metrics
+
+    out = {}
+    for axis, col, sig in (("theta", 0, theta_ref), ("psi", 1, psi_ref)):
+        edges = sig.edges(float(traj.t[-1])) if sig is not None else []
+        out[axis] = [m.to_dict() for m in edge_metrics(traj.t, traj.angle(axis), edges=edges)] if edges else []
+    return out
+
+
+def summarize(traj: Trajectory, theta_ref=None, psi_ref=None) -> dict:
+    """Final state (deg, deg/s), largest |φ|, |θ|, |ψ| (deg), clipping, mean PWM, step metrics."""
     return {
+        "steps": step_report(traj, theta_ref, psi_ref),
         "controller": traj.meta.get("controller", ""),
         "model": traj.meta.get("model", ""),
         "duration": float(traj.t[-1]),

@@ -28,7 +28,13 @@ _HELP = (
 def simulate(
     controller: str = typer.Option("open-loop", "--controller", "-c", help=CONTROLLER_HELP),
     model: str = typer.Option("full", "--model", help="full (eq. 3.3) | simplified (Lab 2, θ̈ = 0)."),
-    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
+    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP + " The plant's."),
+    controller_params: Optional[Path] = typer.Option(
+        None, "--controller-params",
+        help="What the controller believes (its nominal parameters); default: the plant's --params."),
+    gains: Optional[Path] = typer.Option(None, "--gains", help="Gains file for pd|slc|pid (from design … --out)."),
+    derivative: str = typer.Option("dirty", "--derivative",
+                                   help="pd|slc|pid: dirty (θ, ψ by dirty derivative, σ from the gains) | rates (measured)."),
     x0: Optional[str] = typer.Option(
         None, "--x0", help="Initial state φ,θ,ψ,φ̇,θ̇,ψ̇ in degrees and degrees/s (default all 0)."
     ),
@@ -39,6 +45,7 @@ def simulate(
     substeps: int = typer.Option(1, "--substeps", help="RK4 steps per loop period."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the run as CSV (SI units)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of angles and PWM."),
+    animate: Optional[Path] = typer.Option(None, "--animate", help="Also write the 3D animation (.gif or .mp4)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
 ) -> None:
     from wblab.controllers.registry import make_controller
@@ -49,12 +56,13 @@ def simulate(
 
     positive(duration, "--duration")
     positive(ts, "--ts")
+    th_sig, psi_sig = parse_signal(theta_ref, "--theta-ref"), parse_signal(psi_ref, "--psi-ref")
     p = load_params(params_file)
-    ctrl, name = make_controller(controller, p, ts)
+    p_ctrl = load_params(controller_params) if controller_params else p
+    ctrl, name = make_controller(controller, p_ctrl, ts, gains, derivative)
     traj = run(
         ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
-        theta_ref=parse_signal(theta_ref, "--theta-ref"), psi_ref=parse_signal(psi_ref, "--psi-ref"),
-        model=model, substeps=substeps, name=name,
+        theta_ref=th_sig, psi_ref=psi_sig, model=model, substeps=substeps, name=name,
     )
     if out:
         traj.write_csv(out)
@@ -62,14 +70,37 @@ def simulate(
         from wblab.viz.plots import plot_trajectory
 
         plot_trajectory(traj, plot)
-    summary = summarize(traj)
+    if animate:
+        from wblab.cli.animate_cmd import write_animation
+
+        write_animation(traj, animate, p)
+    summary = summarize(traj, th_sig, psi_sig)
     if as_json:
         print_json(summary)
         return
-    _print_summary(summary, out, plot)
+    _print_summary(summary, out, plot, animate)
 
 
-def _print_summary(s: dict, out: Path | None, plot: Path | None) -> None:
+def _metrics_table(c, edges: list[dict], name: str) -> None:
+    from rich.table import Table
+
+    def f(v, fmt):
+        return "not reached" if v is None else format(v, fmt)
+
+    t = Table(title=f"{name} steps (metrics vs. the commanded value)")
+    for col in ("t (s)", "step (deg)", "rise 10–90 % (s)", "overshoot (%)", "ζ from OS",
+                "settling 2 % (s)", "ss error (deg)"):
+        t.add_column(col, justify="right")
+    for m in edges:
+        zeta = "≥ 1" if m["zeta_bound"] else f(m["zeta"], ".3f")
+        sse = None if m["steady_state_error"] is None else m["steady_state_error"] * 57.29577951308232
+        t.add_row(f"{m['step_time']:.2f}", f"{m['step'] * 57.29577951308232:+.2f}",
+                  f(m["rise_time"], ".3f"), f(m["overshoot_pct"], ".2f"), zeta,
+                  f(m["settling_time"], ".3f"), f(sse, "+.3f"))
+    c.print(t)
+
+
+def _print_summary(s: dict, out: Path | None, plot: Path | None, animate: Path | None = None) -> None:
     from rich.table import Table
 
     c = console()
@@ -87,6 +118,10 @@ def _print_summary(s: dict, out: Path | None, plot: Path | None) -> None:
     if s["pitch_near_singular"]:
         c.print("[yellow]warning:[/] the pitch went past 85°, close to the model's singularity "
                 "at 90°; the real head hits its stop first (see \\[stops] in the parameter file).")
+    for axis, name in (("theta", "pitch"), ("psi", "yaw")):
+        edges = s["steps"][axis]
+        if edges:
+            _metrics_table(c, edges, name)
     for path, what in ((out, "trajectory"), (plot, "plot")):
         if path:
             c.print(f"wrote {what}: {path}")

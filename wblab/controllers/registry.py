@@ -7,21 +7,37 @@ from pathlib import Path
 from wblab.errors import WblabError
 from wblab.params import Params
 
-BUILTIN = ("none", "open-loop")
+BUILTIN = ("none", "open-loop", "pd", "slc", "pid")
 CONTROLLER_HELP = (
-    "none (zero PWM) | open-loop (Lab 3: F_e, zero torque) | PATH to a controller.py "
-    "(or a folder holding one)"
+    "none (zero PWM) | open-loop (Lab 3: F_e, zero torque) | pd (Lab 5) | slc (Lab 6) | "
+    "pid (Lab 7) | PATH to a controller.py (or a folder holding one)"
 )
 
 
-def make_controller(spec: str, params: Params, ts: float):
-    """Build the controller ``spec`` names; returns (controller, display name)."""
+def make_controller(spec: str, params: Params, ts: float, gains_path: Path | None = None,
+                    derivative: str = "dirty"):
+    """Build the controller ``spec`` names; returns (controller, display name).
+
+    ``params`` are what the controller believes (its nominal model); ``gains_path`` a gains file
+    for pd, slc and pid (their design defaults when None).
+    """
     from wblab.controllers.openloop import OpenLoopController, ZeroController
 
+    if gains_path is not None and spec not in ("pd", "slc", "pid"):
+        raise WblabError(f"--gains: only the pd, slc and pid controllers take gains, not {spec!r}")
     if spec == "none":
         return ZeroController(params, ts), "none"
     if spec == "open-loop":
         return OpenLoopController(params, ts), "open-loop"
+    if spec in ("pd", "slc", "pid"):
+        from wblab.controllers.cascade import DERIVATIVES
+        from wblab.controllers.reference import reference_controller
+        from wblab.design.gains import load_gains
+
+        if derivative not in DERIVATIVES:
+            raise WblabError(f"--derivative: expected one of {', '.join(DERIVATIVES)}, got {derivative!r}")
+        gains = load_gains(gains_path)[0] if gains_path is not None else None
+        return reference_controller(spec, params, ts, gains, derivative), spec
     path = Path(spec)
     if not path.exists():
         raise WblabError(

@@ -1,0 +1,103 @@
+"""End-to-end runs of ``design pd|slc|pid`` and the gains file into ``simulate``."""
+
+import json
+
+import pytest
+from cli_helpers import assert_one_line_error, run
+
+KEYS = ("kp_theta", "kd_theta", "kp_phi", "kd_phi", "kp_psi", "kd_psi", "wn_theta", "wn_phi",
+        "wn_psi", "tr_theta", "tr_phi", "tr_psi", "separation")
+
+
+@pytest.mark.parametrize("cmd", ["pd", "slc", "pid"])
+def test_json_has_the_documented_keys(cmd):
+    r = run("design", cmd, "--json")
+    assert r.exit_code == 0, r.stderr
+    j = json.loads(r.stdout)
+    for k in KEYS:
+        assert isinstance(j[k], float), k
+    if cmd == "pid":
+        assert j["ki_theta"] > 0 and j["ki_psi"] > 0
+        assert len(j["poles_theta"]) == 3 and all(len(pair) == 2 for pair in j["poles_theta"])
+
+
+def test_slc_flags_change_the_design():
+    a = json.loads(run("design", "slc", "--json").stdout)
+    b = json.loads(run("design", "slc", "--zeta-phi", "0.9", "--a-theta", "15", "--json").stdout)
+    assert b["kp_theta"] == pytest.approx(2 * a["kp_theta"])
+    assert b["kd_phi"] == pytest.approx(a["kd_phi"] * 0.9 / 0.707)
+    e = json.loads(run("design", "slc", "--limits", "exact", "--json").stdout)
+    assert e["tau_max"] < a["tau_max"]
+
+
+def test_pd_loops_and_tables():
+    r = run("design", "pd", "--wn", "3", "--zeta", "0.8")
+    assert r.exit_code == 0 and "poles" in r.stdout and "characteristic polynomial" in r.stdout
+    j = json.loads(run("design", "pd", "--loop", "roll", "--wn", "15", "--json").stdout)
+    assert j["kp_phi"] == pytest.approx(15**2 * 0.0047)
+
+
+def test_gains_file_round_trip_into_simulate(tmp_path):
+    g = tmp_path / "gains.toml"
+    r = run("design", "pid", "--ki-theta", "0.5", "--ki-psi", "0.02", "--out", g)
+    assert r.exit_code == 0 and g.exists()
+    text = g.read_text()
+    assert "ki_theta = 0.5" in text and "[design]" in text
+    r = run("simulate", "--controller", "pid", "--gains", g, "--theta-ref", "step:20@1",
+            "--duration", "8", "--json")
+    j = json.loads(r.stdout)
+    assert j["final_deg"][1] == pytest.approx(20, abs=0.5)
+    assert j["steps"]["theta"][0]["rise_time"] is not None
+
+
+def test_pid_plot(tmp_path):
+    png = tmp_path / "rl.png"
+    assert run("design", "pid", "--plot", png).exit_code == 0
+    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
+
+
+def test_verify_reports_three_columns():
+    r = run("design", "slc", "--verify")
+    assert r.exit_code == 0 and "nonlinear plant" in r.stdout and "linear model" in r.stdout
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["design", "pd", "--zeta", "0"], "--zeta"),
+        (["design", "pd", "--wn", "-2"], "--wn"),
+        (["design", "pd", "--wn", "2", "--tr", "1"], "choose one"),
+        (["design", "pd", "--tr", "0.1"], "unreachable"),
+        (["design", "pd", "--loop", "roll2"], "--loop"),
+        (["design", "slc", "--a-theta", "0"], "--a-theta"),
+        (["design", "slc", "--zeta-psi", "-1"], "--zeta-psi"),
+        (["design", "slc", "--a-phi", "95"], "unreachable"),
+        (["design", "slc", "--limits", "loose"], "--limits"),
+        (["design", "pid", "--zeta-floor", "0.8"], "unreachable"),
+        (["design", "pid", "--ki-theta", "-1"], "--ki-theta"),
+    ],
+)
+def test_bad_design_input(args, needle):
+    assert_one_line_error(run(*args), needle)
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[gains]\nkp_theta = 1\n", "missing gain"),
+        ("[gains]\nkp_theta = 1\nkd_theta = 1\nkp_phi = 1\nkd_phi = 1\nkp_psi = 1\nkd_psi = 1\nkq = 2\n",
+         "unknown gain 'kq'"),
+        ("[gain]\n", "unknown table"),
+        ("[gains]\nkp_theta = 'x'\n", "finite number"),
+    ],
+)
+def test_bad_gains_files(tmp_path, text, needle):
+    g = tmp_path / "g.toml"
+    g.write_text(text)
+    assert_one_line_error(run("simulate", "--controller", "pid", "--gains", g), needle)
+
+
+def test_gains_only_for_reference_controllers(tmp_path):
+    g = tmp_path / "g.toml"
+    g.write_text("[gains]\n")
+    assert_one_line_error(run("simulate", "--controller", "open-loop", "--gains", g), "--gains")
