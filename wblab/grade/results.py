@@ -1,0 +1,90 @@
+"""What grading produces: one result per check, per student, and per run — the trusted side's
+records, from which every report format (JSON, Gradescope, CSV, JUnit, markdown) is written."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
+
+# Verdict kinds: "ok" when the code ran to the end of every scenario; else the kind of failure.
+STUDENT_VERDICTS = ("ok", "syntax_error", "import_error", "exception", "timeout", "memory",
+                    "bad_output", "killed", "output_limit", "no_submission", "infrastructure")
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """One rubric check on one scenario: what was measured against what bound, and the points."""
+
+    name: str
+    scenario: str
+    score: float
+    max_score: float
+    passed: bool
+    measured: float | None
+    bound: float | None
+    message: str  # e.g. "rise time 0.71 s ≤ 1.00 s"
+    visibility: str = "visible"
+    metric: str = ""  # rise_time, overshoot, damping, settling_time, steady_state_error, …
+    signal: str = ""  # "theta", "psi", "phi", "pwm", "force" — what the metric was measured on
+    edge_time: float | None = None  # the reference edge a step metric was measured on (s)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class StudentResult:
+    """Everything graded for one student (one submission)."""
+
+    id: str
+    score: float
+    max_score: float
+    verdict: str
+    message: str
+    checks: list[CheckResult] = field(default_factory=list)
+    kind: str = "python"  # "python" | "mathscript"
+    isolation: str = ""  # "bubblewrap" | "process" | "" (nothing ran)
+    execution_time: float = 0.0
+    stdout: str = ""
+    stderr: str = ""
+    submission_hash: str = ""
+    infrastructure_error: bool = False  # the grader's fault, not the student's
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["checks"] = [c.to_dict() for c in self.checks]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "StudentResult":
+        d = dict(d)
+        d["checks"] = [CheckResult(**c) for c in d.get("checks", [])]
+        return cls(**d)
+
+
+@dataclass
+class GradeRun:
+    """A whole class on one rubric."""
+
+    rubric_name: str
+    rubric_path: str
+    rubric_hash: str
+    lab: int | None
+    wblab_version: str
+    students: list[StudentResult] = field(default_factory=list)
+    complete: bool = True  # False when interrupted: the students listed are all finished
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "wblab_version": self.wblab_version,
+            "rubric": {"name": self.rubric_name, "path": self.rubric_path,
+                       "hash": self.rubric_hash, "lab": self.lab},
+            "complete": self.complete,
+            "students": [s.to_dict() for s in self.students],
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
