@@ -30,9 +30,9 @@ from wblab.viz.whirlybird import (
 # since a propeller disc is seen from above and below.
 _LIGHT = np.array([-0.35, -0.55, 0.76]) / np.linalg.norm([-0.35, -0.55, 0.76])
 _AMBIENT = 0.45
-# Looking from behind and above the counterweight at the zero pose, the head pointing away
-# (into the screen, like the guide's drawing frame) and the right rotor on the right.
-VIEW = {"elev": 22.0, "azim": -135.0}
+# From above and behind, a little east of south: north runs into the screen and east to the right,
+# as in the guide's drawing frame, turned just enough that pitch and yaw both show.
+VIEW = {"elev": 22.0, "azim": -70.0}
 
 
 def file_figure(figsize: tuple[float, float] = (6.0, 5.0), dpi: float = 100):
