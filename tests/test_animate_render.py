@@ -261,6 +261,7 @@ def test_cli_simulate_then_animate(tmp_path):
 @pytest.mark.parametrize("args, needle", [
     (["--trajectory", "{tmp}/missing.csv", "--out", "{tmp}/x.gif"], "not found"),
     (["--trajectory", "{bad}", "--out", "{tmp}/x.gif"], "line 1"),
+    (["--trajectory", "{back}", "--out", "{tmp}/x.gif"], "back.csv: the times t must increase"),
     (["--trajectory", "{csv}", "--out", "{tmp}/x.gif", "--fps", "0"], "--fps"),
     (["--trajectory", "{csv}", "--out", "{tmp}/x.gif", "--fps", "-3"], "--fps"),
     (["--trajectory", "{csv}", "--out", "{tmp}/x.gif", "--speed", "0"], "--speed"),
@@ -274,7 +275,10 @@ def test_cli_simulate_then_animate(tmp_path):
 def test_cli_bad_input_is_one_line(tmp_path, run_csv, args, needle):
     bad = tmp_path / "bad.csv"
     bad.write_text("time,roll\n0,1\n")
-    args = [a.format(tmp=tmp_path, csv=run_csv, bad=bad) for a in args]
+    back = tmp_path / "back.csv"  # well formed, but time runs backwards
+    lines = run_csv.read_text().splitlines()
+    back.write_text("\n".join([lines[0], lines[2], lines[1]] + lines[3:]) + "\n")
+    args = [a.format(tmp=tmp_path, csv=run_csv, bad=bad, back=back) for a in args]
     assert_one_line_error(run("animate", *args), needle)
 
 

@@ -35,19 +35,24 @@ def check_rate(fps: float, speed: float) -> None:
         raise WblabError(f"--speed: expected a positive speed-up factor, got {speed:g}")
 
 
-def frame_indices(t: np.ndarray, fps: float = 20.0, speed: float = 1.0) -> np.ndarray:
+def frame_indices(t: np.ndarray, fps: float = 20.0, speed: float = 1.0,
+                  where: str = "trajectory") -> np.ndarray:
     """The sample shown in each frame: frames every ``speed/fps`` seconds of the run's time from
     t[0] through t[-1] (both included), each showing the nearest recorded sample, so no frame
     shows a state the run did not have. A 1 s run at 20 fps and speed 1 has 21 frames."""
     t = np.asarray(t, float)
     if len(t) < 2 or not np.all(np.diff(t) > 0):
-        raise WblabError("trajectory: the times t must increase from row to row")
+        raise WblabError(f"{where}: the times t must increase from row to row")
     step = speed / fps
     n = int(math.floor((t[-1] - t[0]) / step + 1e-9)) + 1
     times = t[0] + step * np.arange(n)
     after = np.clip(np.searchsorted(t, times), 1, len(t) - 1)
     before = after - 1
     return np.where(times - t[before] <= t[after] - times, before, after)
+
+
+def _frames(traj: Trajectory, fps: float, speed: float) -> np.ndarray:
+    return frame_indices(traj.t, fps, speed, where=traj.meta.get("source", "trajectory"))
 
 
 def _pose_at(traj: Trajectory, i: int) -> tuple[tuple[float, float, float], dict]:
@@ -58,16 +63,18 @@ def _pose_at(traj: Trajectory, i: int) -> tuple[tuple[float, float, float], dict
 
 def render_pose(path: Path | str, params: Params, phi: float, theta: float, psi: float) -> None:
     """Write one pose (rad) as a picture, format from the suffix (guide Lab 1 item 2)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
     from wblab.viz.plots import save_figure
 
-    scene = WhirlybirdScene(params)
-    supported = scene.fig.canvas.get_supported_filetypes()
+    supported = FigureCanvasBase.get_supported_filetypes()
     suffix = Path(path).suffix.lower().lstrip(".")
     if suffix not in supported:
         hint = " (a pose is a picture; give --trajectory to write an animation)" \
             if f".{suffix}" in MOVIE_SUFFIXES else ""
         raise WblabError(f"--out: {path}: expected a picture ending in "
                          f"{', '.join('.' + k for k in sorted(supported))}{hint}")
+    scene = WhirlybirdScene(params)
     scene.update(phi, theta, psi)
     save_figure(scene.fig, path)
 
@@ -100,7 +107,7 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
         raise WblabError(f"--out: {path}: an animation must end in .gif or .mp4")
     if not path.parent.is_dir():
         raise WblabError(f"--out: {path}: the folder {path.parent} does not exist")
-    indices = frame_indices(traj.t, fps, speed)
+    indices = _frames(traj, fps, speed)
     scene = WhirlybirdScene(params, file_figure(MOVIE_SIZE, MOVIE_DPI))
     sink = _gif_frames if suffix == ".gif" else _mp4_frames
     total = len(indices)
@@ -138,7 +145,8 @@ class GifFrames:
         self.frames.append(rgb.quantize(palette=palette, dither=Image.Dither.NONE))
 
     def save(self, path: Path | str) -> None:
-        """Write the frames as a looping GIF at ``fps`` (delays are whole milliseconds)."""
+        """Write the frames as a looping GIF at ``fps`` (a GIF's delays are whole hundredths of a
+        second, so 20, 25 and 50 fps are exact and other rates are rounded)."""
         self.frames[0].save(path, save_all=True, append_images=self.frames[1:], loop=0,
                             duration=round(1000.0 / self.fps), optimize=False)
 
@@ -177,8 +185,9 @@ def pose_viewer(scene: WhirlybirdScene, phi: float = 0.0, theta: float = 0.0,
         ("phi", "roll φ (°)", -90, 90, phi), ("theta", "pitch θ (°)", -90, 90, theta),
         ("psi", "yaw ψ (°)", -180, 180, psi),
     )):
+        v = math.degrees(v)
         ax = fig.add_axes((0.2, 0.12 - 0.045 * row, 0.6, 0.03))
-        sliders[name] = Slider(ax, label, lo, hi, valinit=math.degrees(v))
+        sliders[name] = Slider(ax, label, min(lo, v), max(hi, v), valinit=v)
 
     def redraw(_=None) -> None:
         scene.update(*(math.radians(sliders[k].val) for k in ("phi", "theta", "psi")))
@@ -192,13 +201,14 @@ def pose_viewer(scene: WhirlybirdScene, phi: float = 0.0, theta: float = 0.0,
 
 def trajectory_player(scene: WhirlybirdScene, traj: Trajectory, fps: float = 20,
                       speed: float = 1.0) -> dict:
-    """A play/pause button and a time slider under the scene; a timer steps the frames of
-    :func:`frame_indices` and loops. Returns the widgets and the timer by name."""
+    """A play/pause button and a frame slider under the scene; a timer, started here, steps the
+    frames of :func:`frame_indices` and loops. Returns the widgets, the timer and its callbacks
+    by name."""
     from matplotlib.widgets import Button, Slider
 
     check_rate(fps, speed)
     fig = scene.fig
-    indices = frame_indices(traj.t, fps, speed)
+    indices = _frames(traj, fps, speed)
     slider = Slider(fig.add_axes((0.2, 0.05, 0.5, 0.03)), "frame", 0, len(indices) - 1,
                     valinit=0, valstep=1)
     button = Button(fig.add_axes((0.84, 0.04, 0.12, 0.05)), "pause")
@@ -223,6 +233,7 @@ def trajectory_player(scene: WhirlybirdScene, traj: Trajectory, fps: float = 20,
     button.on_clicked(toggle)
     timer.add_callback(tick)
     show(0)
+    timer.start()
     return {"slider": slider, "button": button, "timer": timer, "tick": tick, "toggle": toggle}
 
 
@@ -240,6 +251,5 @@ def play_trajectory(traj: Trajectory, params: Params, fps: float = 20, speed: fl
     import matplotlib.pyplot as plt
 
     scene = WhirlybirdScene(params, window_figure(), rect=(0.0, 0.1, 1.0, 0.84))
-    widgets = trajectory_player(scene, traj, fps, speed)
-    widgets["timer"].start()
+    widgets = trajectory_player(scene, traj, fps, speed)  # noqa: F841  (kept alive while shown)
     plt.show()

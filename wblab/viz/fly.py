@@ -98,22 +98,20 @@ def fly(params: Params, model: str = "full", fps: float = 30.0) -> None:
     flight = LiveFlight(params, model=model)  # a bad model is an error before a window opens
     fig = window_figure(instead=NO_WINDOW)
     scene = WhirlybirdScene(params, fig, rect=(0.0, 0.16, 1.0, 0.78))
-    widgets = flight_controls(scene, flight, fps)
-    widgets["timer"].start()
+    widgets = flight_controls(scene, flight, fps)  # noqa: F841  (kept alive while shown)
     plt.show()
 
 
 def flight_controls(scene, flight: LiveFlight, fps: float = 30.0) -> dict:
-    """The F and τ sliders, a reset button and the timer that steps ``flight`` and redraws
-    ``scene``. Returns them by name, with ``tick`` (the timer's callback) and ``on_reset``
-    (the button's)."""
+    """The F and τ sliders, a reset button and the timer (started here) that steps ``flight``
+    and redraws ``scene``. Returns them by name, with ``tick`` (the timer's callback) and
+    ``on_reset`` (the button's)."""
     from matplotlib.widgets import Button, Slider
 
     p, fig = flight.params, scene.fig
-    f_max = p.F_max_total
     tau_max = p.d * p.km * TAU_SLIDER_PWM
-    F = Slider(fig.add_axes((0.2, 0.09, 0.5, 0.03)), "F (N)", 0.0, f_max, valinit=flight.F,
-               valfmt="%.3f")
+    F = Slider(fig.add_axes((0.2, 0.09, 0.5, 0.03)), "F (N)", 0.0, p.F_max_total,
+               valinit=flight.F, valfmt="%.3f")
     tau = Slider(fig.add_axes((0.2, 0.04, 0.5, 0.03)), "τ (N·m)", -tau_max, tau_max,
                  valinit=0.0, valfmt="%+.4f")
     reset = Button(fig.add_axes((0.84, 0.04, 0.12, 0.08)), "reset")
@@ -144,4 +142,5 @@ def flight_controls(scene, flight: LiveFlight, fps: float = 30.0) -> dict:
     reset.on_clicked(on_reset)
     timer.add_callback(tick)
     tick()
+    timer.start()
     return {"F": F, "tau": tau, "reset": reset, "timer": timer, "tick": tick, "on_reset": on_reset}
