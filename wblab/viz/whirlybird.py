@@ -129,8 +129,13 @@ def whirlybird_parts(p: Params) -> tuple[Part, ...]:
     pivot at the origin, rod and counterweight on the arm, head body with motors, and two rotor
     discs at ∓d along body j (left rotor at −d, right rotor at +d)."""
     s = p.l1  # the look-only sizes scale with the machine
-    sc = lambda half: tuple(s * v for v in half)  # noqa: E731
-    base_h = sc(_BASE_HALF)
+
+    def sc(half):
+        return tuple(s * v for v in half)
+
+    # The base is a slab on the ground, h below the pivot; thin enough to leave a post on a short
+    # machine.
+    base_h = (s * _BASE_HALF[0], s * _BASE_HALF[1], min(s * _BASE_HALF[2], 0.25 * p.h))
     parts = [
         Part("base", *box((0.0, 0.0, p.h - base_h[2]), base_h), (0.55, 0.55, 0.58), "ground"),
         Part("post", *box((0.0, 0.0, 0.5 * (p.h - 2 * base_h[2])),
@@ -194,7 +199,10 @@ def face_normals(polys: np.ndarray) -> np.ndarray:
 
 
 def view_extent(p: Params) -> tuple[float, float]:
-    """(half-width, height below the pivot) that holds every pose: the reach of the head and its
-    rotors, or of the counterweight, horizontally; the post's height h below the pivot."""
-    reach = max(np.hypot(p.l1, p.d + p.r), p.l2 + p.l1 * _WEIGHT_HALF[1] * 2, p.l1 * _BASE_HALF[0])
-    return 1.05 * reach, p.h
+    """(reach, depth): every pose fits within ``reach`` of the pivot, and the ground is ``depth``
+    = h below it. The reach is the farthest of the rotor tips, the counterweight's corner and the
+    base's corner."""
+    head = np.hypot(p.l1 * (1.0 + _POD_HALF[0]), p.d + p.r)
+    weight = p.l2 + p.l1 * np.linalg.norm(_WEIGHT_HALF)
+    base = p.l1 * np.hypot(_BASE_HALF[0], _BASE_HALF[1])
+    return 1.05 * max(head, weight, base), p.h
