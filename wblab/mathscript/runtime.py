@@ -1,0 +1,301 @@
+"""MATLAB's scalar semantics for compiled MathScript: the only names the generated code can reach.
+
+Python floats already follow IEEE 754 where MATLAB does (+, -, *, comparisons, NaN, Inf); these
+helpers cover the rest: division by zero, powers, NaN as a logical, MATLAB's mod/rem/round, ranges.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+INF = math.inf
+NAN = math.nan
+_EPS = 2.0**-52
+
+
+class Fault(Exception):
+    """A run-time failure at a site of the program (the compiler maps the site to line and column)."""
+
+    def __init__(self, site: int, message: str) -> None:
+        super().__init__(message)
+        self.site = site
+        self.message = message
+
+
+def _num(x: float) -> str:
+    """x as MATLAB would show it in a message: 2, -0.5, Inf, NaN."""
+    if x != x:
+        return "NaN"
+    if math.isinf(x):
+        return "Inf" if x > 0 else "-Inf"
+    return str(int(x)) if x == math.floor(x) and abs(x) < 1e15 else repr(x)
+
+
+def _complex(site: int, what: str) -> Fault:
+    return Fault(site, f"result is complex: {what}; wblab's MathScript subset is real-valued")
+
+
+# --- arithmetic --------------------------------------------------------------------------------
+
+def div(a: float, b: float) -> float:
+    """a / b with IEEE results for a zero divisor: ±Inf, and NaN for 0/0."""
+    try:
+        return a / b
+    except ZeroDivisionError:
+        if a != a or a == 0.0:
+            return NAN
+        return math.copysign(INF, a) * math.copysign(1.0, b)
+
+
+def _is_integer(x: float) -> bool:
+    return math.isfinite(x) and x == math.floor(x)
+
+
+def power(a: float, b: float, site: int) -> float:
+    """a ^ b; a negative base to a non-integer power is complex in MATLAB, so an error here."""
+    if a < 0.0 and not _is_integer(b):
+        if b != b:
+            return NAN
+        raise _complex(site, f"({_num(a)})^{_num(b)} is a negative number to a non-integer power")
+    try:
+        return a**b
+    except ZeroDivisionError:  # 0 to a negative power
+        odd = _is_integer(b) and b % 2.0 == 1.0
+        return math.copysign(INF, a) if odd else INF
+    except OverflowError:
+        odd = _is_integer(b) and b % 2.0 == 1.0
+        return -INF if a < 0.0 and odd else INF
+
+
+# --- logicals ----------------------------------------------------------------------------------
+
+_NAN_LOGICAL = "NaN's cannot be converted to logicals"
+
+
+def truth(x: float, site: int) -> bool:
+    """x as MATLAB's if/while/&&/|| see it: nonzero is true, NaN an error."""
+    if x != x:
+        raise Fault(site, _NAN_LOGICAL)
+    return x != 0.0
+
+
+def not_(x: float, site: int) -> float:
+    """~x as a 0/1 double."""
+    return 0.0 if truth(x, site) else 1.0
+
+
+def and_(a: float, b: float, site: int) -> float:
+    """a & b outside a condition: both sides evaluated, each must be a logical (not NaN)."""
+    ta = truth(a, site)
+    tb = truth(b, site)
+    return 1.0 if ta and tb else 0.0
+
+
+def or_(a: float, b: float, site: int) -> float:
+    """a | b outside a condition: both sides evaluated, each must be a logical (not NaN)."""
+    ta = truth(a, site)
+    tb = truth(b, site)
+    return 1.0 if ta or tb else 0.0
+
+
+# --- elementary functions ----------------------------------------------------------------------
+
+def _periodic(f):
+    def wrapped(x: float) -> float:
+        try:
+            return f(x)
+        except ValueError:  # sin(±Inf): MATLAB gives NaN
+            return NAN
+
+    return wrapped
+
+
+sin = _periodic(math.sin)
+cos = _periodic(math.cos)
+tan = _periodic(math.tan)
+atan = math.atan
+atan2 = math.atan2
+tanh = math.tanh
+hypot = math.hypot
+abs_ = abs
+
+
+def asin(x: float, site: int) -> float:
+    """asin(x); |x| > 1 would be complex."""
+    if abs(x) > 1.0:
+        raise _complex(site, f"asin({_num(x)}) of a number outside [-1, 1]")
+    return math.asin(x)
+
+
+def acos(x: float, site: int) -> float:
+    """acos(x); |x| > 1 would be complex."""
+    if abs(x) > 1.0:
+        raise _complex(site, f"acos({_num(x)}) of a number outside [-1, 1]")
+    return math.acos(x)
+
+
+def sinh(x: float) -> float:
+    """sinh(x), ±Inf where it overflows."""
+    try:
+        return math.sinh(x)
+    except OverflowError:
+        return math.copysign(INF, x)
+
+
+def cosh(x: float) -> float:
+    """cosh(x), Inf where it overflows."""
+    try:
+        return math.cosh(x)
+    except OverflowError:
+        return INF
+
+
+def exp(x: float) -> float:
+    """exp(x), Inf where it overflows."""
+    try:
+        return math.exp(x)
+    except OverflowError:
+        return INF
+
+
+def sqrt(x: float, site: int) -> float:
+    """sqrt(x); a negative x would be complex."""
+    if x < 0.0:
+        raise _complex(site, f"sqrt({_num(x)}) of a negative number")
+    return math.sqrt(x)
+
+
+def _logarithm(f, name: str):
+    def wrapped(x: float, site: int) -> float:
+        if x < 0.0:
+            raise _complex(site, f"{name}({_num(x)}) of a negative number")
+        if x == 0.0:
+            return -INF
+        return f(x)
+
+    return wrapped
+
+
+log = _logarithm(math.log, "log")
+log10 = _logarithm(math.log10, "log10")
+
+
+def min_(a: float, b: float) -> float:
+    """min(a, b): a NaN argument loses to the other one."""
+    if b != b:
+        return a
+    return a if a <= b else b
+
+
+def max_(a: float, b: float) -> float:
+    """max(a, b): a NaN argument loses to the other one."""
+    if b != b:
+        return a
+    return a if a >= b else b
+
+
+def sign(x: float) -> float:
+    """sign(x): -1, 0 or 1; NaN stays NaN."""
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return x if x != x else 0.0
+
+
+def floor(x: float) -> float:
+    """floor(x) as a double (Inf and NaN pass through)."""
+    return float(math.floor(x)) if math.isfinite(x) else x
+
+
+def ceil(x: float) -> float:
+    """ceil(x) as a double (Inf and NaN pass through)."""
+    return float(math.ceil(x)) if math.isfinite(x) else x
+
+
+def fix(x: float) -> float:
+    """fix(x): rounds toward zero."""
+    return float(math.trunc(x)) if math.isfinite(x) else x
+
+
+def round_(x: float) -> float:
+    """round(x): halves away from zero (MATLAB), not to even (Python's round)."""
+    if not math.isfinite(x):
+        return x
+    down = float(math.floor(x))
+    fraction = x - down  # exact: the fractional part of a double is a double
+    if fraction > 0.5 or (fraction == 0.5 and x > 0.0):
+        return down + 1.0
+    return down
+
+
+def _nearest(x: float) -> float:
+    return math.floor(x + 0.5) if math.isfinite(x) else x
+
+
+def _whole_quotient(x: float, y: float, to_whole) -> float:
+    """x - to_whole(x/y)*y, with MATLAB's compensation: when y is not an integer and x/y is within
+    round-off of an integer, that integer is the quotient (so mod(6*pi, 2*pi) is 0, not 6e-16)."""
+    q = x / y
+    k = _nearest(q)
+    if _nearest(y) != y and k != 0.0 and abs((q - k) / k) < _EPS:
+        return 0.0
+    return x - y * to_whole(q)
+
+
+def mod(x: float, y: float) -> float:
+    """mod(x, y) = x - floor(x/y)*y, with the sign of y; mod(x, 0) = x."""
+    if y == 0.0:
+        return x
+    r = _whole_quotient(x, y, floor)
+    return math.copysign(r, y) if x != y else r
+
+
+def rem(x: float, y: float) -> float:
+    """rem(x, y) = x - fix(x/y)*y, with the sign of x; rem(x, 0) = NaN."""
+    if y == 0.0:
+        return NAN
+    r = _whole_quotient(x, y, fix)
+    return math.copysign(r, x) if x != y else r
+
+
+# --- for ranges --------------------------------------------------------------------------------
+
+def colon(start: float, step: float, stop: float, site: int):
+    """The values of start:step:stop, as MATLAB's for loop visits them."""
+    if start != start or step != step or stop != stop:
+        raise Fault(site, "a bound of this for range is NaN")
+    if step == 0.0 or (step > 0.0 and start > stop) or (step < 0.0 and start < stop):
+        return ()
+    if math.isinf(start):
+        raise Fault(site, "this for range starts at an infinite value")
+    if math.isinf(step):
+        return (start,)
+    if math.isinf(stop):  # runs until the step limit (or a break) stops it
+        return (start + k * step for k in itertools.count())
+    if start == math.floor(start) and step == math.floor(step) and abs(start) < 2**52 and abs(stop) < 2**52:
+        return map(float, range(int(start), int(math.floor(stop)) + 1 if step > 0 else
+                                int(math.ceil(stop)) - 1, int(step)))
+    q = (stop - start) / step
+    # A quotient a few ulps short of an integer counts as that integer (0:0.1:0.3 has 4 values).
+    count = int(math.floor(q + 3.0 * _EPS * max(1.0, abs(q)))) + 1
+    # ... and so does a stop that one more step reaches within round-off (1.8:0.05:1.9 has 3).
+    beyond = start + count * step
+    if abs(beyond - stop) < 3.0 * _EPS * max(abs(beyond), abs(stop)):
+        count += 1
+    return _stepped(start, step, stop, count)
+
+
+def _stepped(start: float, step: float, stop: float, count: int):
+    for k in range(count - 1):
+        yield start + k * step
+    last = start + (count - 1) * step
+    # The last value never passes the stop (0:0.1:0.3 ends at 0.3, not 0.30000000000000004).
+    yield min(last, stop) if step > 0.0 else max(last, stop)
+
+
+def step_limit(site: int, limit: int) -> None:
+    """Raise the error for a call whose loops ran more than ``limit`` iterations."""
+    raise Fault(site, f"the loops ran more than {limit} iterations in one call (this loop did not "
+                      "finish); check its condition, or raise the step limit")
