@@ -1,0 +1,51 @@
+"""The isolation layer of ``wblab grade``: a student's controller runs in a child process that the
+grader drives one loop period at a time, and nothing but PWM numbers and short messages crosses.
+
+Layout: the parent (trusted) side is ``session`` (the API), ``channel`` (framed pipes, deadlines,
+capped output), ``isolation`` (command lines, probes), ``private_copy``, ``uids``, ``limits`` and
+``verdict``; the child side is ``runner`` with ``child_confine`` and ``child_adapters``; ``protocol``
+is shared. The child side imports only the standard library and its own folder.
+
+What each isolation mode guarantees (when the grader runs as root; see the notes for non-root)
+------------------------------------------------------------------------------------------------
+Both modes: student code runs in another process, in its own session and process group, with
+rlimits on CPU, address space, file size, open files and processes set before it runs; under a
+uid of its own (leased per session, never shared, unable to regain root, no capabilities); with an
+environment built from nothing (no grader variable reaches it); with its stdout/stderr on capped
+capture pipes and the grader's channel on other descriptors, whose every frame the parent checks
+(magic, kind, sequence number, length, status, float count); under wall-clock deadlines enforced
+by the parent with ``select``; and with every process of its uid killed when the session ends.
+
+bubblewrap: in addition, new mount, pid, net, ipc, uts (and cgroup) namespaces. The filesystem is
+an empty tmpfs with, read-only, only /usr (and the /bin, /lib links), /etc/ld.so.cache and
+/etc/localtime, the interpreter's prefix and site-packages, the runner's folder, the private copy
+of this submission and, for MathScript, the installed ``wblab`` package folder; /dev is a minimal
+read-only one; /tmp is a private tmpfs bounded by ``Limits.tmp_bytes``. Rubrics, other students'
+submissions, results, the repository and the grader's home are not in the sandbox at all. No
+network (a private loopback only). Other processes on the machine are invisible. The sandbox dies
+with the grader (``--die-with-parent``).
+
+process (the fallback): no namespaces except, when ``unshare -n`` works, the network. The student's
+uid can read and write whatever any unprivileged user can: world-readable files anywhere (so keep
+rubrics/, submissions/ and results 0700 or 0600, owned by root: then they are unreadable), world-
+writable folders such as /tmp and /dev/shm (disk use there is bounded only per file), the list of
+processes and their command lines, and Unix sockets that are open to all. Its own copy and work
+folder are private to its uid. When the interpreter lives under a folder other users cannot enter
+(e.g. pyenv in a 0700 /root), the runner keeps it importable through a descriptor opened before the
+uid drop (``child_confine.reroute_unreachable_imports``).
+
+Not done in either mode: no seccomp filter (the student may use any system call, e.g. create its
+own user namespaces: the kernel is the remaining attack surface); no cgroup, so memory is bounded
+per process (RLIMIT_AS) times RLIMIT_NPROC, not in total.
+
+When the grader is not root, there is no uid to drop to: bubblewrap then runs the student in a user
+namespace (further ones disabled) as the grader's own uid, and process mode runs it as the grader's
+uid, which can read everything the grader can: use bubblewrap, or run the grader as root.
+"""
+
+from wblab.grade.sandbox.isolation import bubblewrap_available
+from wblab.grade.sandbox.limits import Limits
+from wblab.grade.sandbox.session import OBS_FIELDS, SandboxSession
+from wblab.grade.sandbox.verdict import SubmissionFailed, Verdict
+
+__all__ = ["OBS_FIELDS", "Limits", "SandboxSession", "SubmissionFailed", "Verdict", "bubblewrap_available"]

@@ -1,0 +1,178 @@
+"""The parent's end of the pipes to one runner: framed requests and replies under deadlines, and
+capped capture of the child's stdout and stderr.
+
+Every wait is a ``select`` with a timeout and every read is non-blocking, so a child that stops
+answering, floods its output or writes garbage costs the parent at most its deadline and a bounded
+amount of memory. Output is drained during every wait (a child blocked on a full stdout pipe would
+otherwise look like an endless loop), kept up to a cap, and the rest is read and counted, not kept.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import select
+import time
+
+from wblab.grade.sandbox import protocol as P
+
+
+class ChannelTimeout(Exception):
+    """The deadline passed before the whole frame was read or written."""
+
+
+class ChannelClosed(Exception):
+    """The child's end of the channel is gone (it exited, crashed, or closed the descriptor)."""
+
+
+class Capture:
+    """What the child wrote to one stream: the first ``cap`` bytes, and how many more were discarded."""
+
+    def __init__(self, cap: int) -> None:
+        self.cap = cap
+        self.data = bytearray()
+        self.discarded = 0
+
+    def feed(self, chunk: bytes) -> None:
+        room = self.cap - len(self.data)
+        if room > 0:
+            self.data += chunk[:room]
+        self.discarded += max(0, len(chunk) - max(room, 0))
+
+    def text(self) -> str:
+        out = self.data.decode("utf-8", errors="replace")
+        if self.discarded:
+            out += f"\n[wblab: {self.discarded} more bytes of output were discarded (limit {self.cap} bytes)]\n"
+        return out
+
+    @property
+    def total(self) -> int:
+        return len(self.data) + self.discarded
+
+
+def _nonblocking(fd: int) -> None:
+    os.set_blocking(fd, False)
+
+
+class Channel:
+    """Request/reply over two pipes plus capture of two output pipes, all owned by the parent."""
+
+    def __init__(self, request_w: int, reply_r: int, out_r: int, err_r: int, output_cap: int) -> None:
+        self.request_w, self.reply_r = request_w, reply_r
+        self.stdout, self.stderr = Capture(output_cap), Capture(output_cap)
+        self._streams = {out_r: self.stdout, err_r: self.stderr}
+        for fd in (request_w, reply_r, out_r, err_r):
+            _nonblocking(fd)
+        self._buf = bytearray()
+        self._reply_eof = False
+
+    # -- output ------------------------------------------------------------------------------------
+    def _read_stream(self, fd: int) -> None:
+        try:
+            chunk = os.read(fd, 1 << 16)
+        except BlockingIOError:
+            return
+        except OSError:
+            chunk = b""
+        if chunk:
+            self._streams[fd].feed(chunk)
+        else:
+            del self._streams[fd]
+            os.close(fd)
+
+    def drain(self, timeout: float = 0.0) -> None:
+        """Read whatever output is waiting (and keep reading for up to ``timeout`` seconds)."""
+        end = time.monotonic() + timeout
+        while self._streams:
+            wait = max(0.0, end - time.monotonic())
+            ready, _, _ = select.select(list(self._streams), [], [], wait)
+            if not ready:
+                return
+            for fd in ready:
+                self._read_stream(fd)
+
+    # -- frames ------------------------------------------------------------------------------------
+    def send(self, data: bytes, deadline: float) -> None:
+        """Write one whole frame before ``deadline``."""
+        view = memoryview(data)
+        while view:
+            wait = deadline - time.monotonic()
+            if wait <= 0:
+                raise ChannelTimeout()
+            readable, writable, _ = select.select(list(self._streams), [self.request_w], [], wait)
+            for fd in readable:
+                self._read_stream(fd)
+            if writable:
+                try:
+                    view = view[os.write(self.request_w, view):]
+                except BlockingIOError:
+                    continue
+                except OSError as exc:  # EPIPE: the child closed its end (or died)
+                    if exc.errno in (errno.EPIPE, errno.EBADF):
+                        raise ChannelClosed() from None
+                    raise
+
+    def pending(self) -> bool:
+        """Whether reply bytes are waiting although nothing was asked: the child wrote out of turn."""
+        if self._buf:
+            return True
+        ready, _, _ = select.select([self.reply_r], [], [], 0)
+        if not ready:
+            return False
+        try:
+            chunk = os.read(self.reply_r, 1)
+        except BlockingIOError:
+            return False
+        if not chunk:
+            self._reply_eof = True
+            return False
+        self._buf += chunk
+        return True
+
+    def _fill(self, size: int, deadline: float) -> None:
+        """Make ``self._buf`` hold at least ``size`` bytes, reading no more than that."""
+        while len(self._buf) < size:
+            if self._reply_eof:
+                raise ChannelClosed()
+            wait = deadline - time.monotonic()
+            if wait <= 0:
+                raise ChannelTimeout()
+            fds = [self.reply_r, *self._streams]
+            ready, _, _ = select.select(fds, [], [], wait)
+            for fd in ready:
+                if fd == self.reply_r:
+                    try:
+                        chunk = os.read(self.reply_r, size - len(self._buf))
+                    except BlockingIOError:
+                        continue
+                    except OSError:
+                        chunk = b""
+                    if not chunk:
+                        self._reply_eof = True
+                    self._buf += chunk
+                else:
+                    self._read_stream(fd)
+
+    def _take(self, size: int) -> bytes:
+        out = bytes(self._buf[:size])
+        del self._buf[:size]
+        return out
+
+    def receive(self, deadline: float, max_length: int) -> tuple[int, int, bytes]:
+        """One frame (kind, seq, payload) before ``deadline``. ProtocolError on a bad header or a
+        length above ``max_length`` (checked before the payload is read, so it is never buffered)."""
+        self._fill(P.HEADER.size, deadline)
+        kind, seq, length = P.parse_header(self._take(P.HEADER.size))
+        if length > max_length:
+            raise P.ProtocolError(f"frame of {length} bytes (at most {max_length} expected)")
+        self._fill(length, deadline)
+        return kind, seq, self._take(length)
+
+    def close(self) -> None:
+        """Close the parent's descriptors (output still unread is dropped)."""
+        for fd in (self.request_w, self.reply_r, *self._streams):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self._streams.clear()

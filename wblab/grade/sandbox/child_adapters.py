@@ -1,0 +1,240 @@
+"""The student's side of a loop period, inside the runner: load the submission, build one controller
+per scenario, call it, and turn what comes back into two floats or a message the student can act on.
+
+Child side: standard library only (``wblab.mathscript`` for MathScript submissions, imported by the
+runner before the student's code is read). Messages name the student's own file and line, never the
+runner's paths: the traceback is filtered to frames inside the submission folder.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import traceback
+import types
+from typing import Any, Callable, Sequence
+
+Stepper = Callable[[Sequence[float]], Any]  # one observation (N_OBS floats) -> raw command
+
+
+class StartFailure(Exception):
+    """The submission cannot be loaded or built; ``kind`` is a verdict kind."""
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__(message)
+        self.kind = kind
+        self.message = message
+
+
+class BadOutput(Exception):
+    """What update() returned is not two numbers."""
+
+
+# --- describing what went wrong, in the student's terms -------------------------------------------
+
+def _safe_str(exc: BaseException, limit: int = 200) -> str:
+    try:  # the student's __str__ may raise; an endless one is the parent's timeout
+        text = str(exc)
+    except BaseException:
+        text = "<the exception's message could not be printed>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _rel(path: str, root: str) -> str:
+    return os.path.relpath(path, root) if path.startswith(root + os.sep) else os.path.basename(path)
+
+
+def where(tb, root: str) -> str | None:
+    """``file:line`` of the innermost traceback frame in the student's own files, if any."""
+    last = None
+    for frame, lineno in traceback.walk_tb(tb):
+        filename = frame.f_code.co_filename
+        if isinstance(filename, str) and filename.startswith(root + os.sep):
+            last = f"{_rel(filename, root)}:{lineno}"
+    return last
+
+
+def describe(exc: BaseException, root: str, doing: str) -> str:
+    """One line: where, what was being done, the exception type and message."""
+    loc = where(exc.__traceback__, root)
+    prefix = f"{loc}: " if loc else ""
+    name = type(exc).__name__
+    if isinstance(exc, SystemExit):
+        return f"{prefix}{doing} called sys.exit({_safe_str(exc)}); a controller must return, not exit"
+    if isinstance(exc, SyntaxError) and isinstance(exc.filename, str):
+        return f"{_rel(exc.filename, root)}:{exc.lineno}: syntax error: {exc.msg}"
+    return f"{prefix}{doing} raised {name}: {_safe_str(exc)}"
+
+
+def _kind_of(value: Any) -> str:
+    """What a value is, without calling any of its (student-defined) methods."""
+    if value is None:
+        return "None"
+    if isinstance(value, (tuple, list)):
+        return f"a {type(value).__name__} of {len(value)} values"
+    return f"a {type(value).__name__}"
+
+
+# --- the return value -----------------------------------------------------------------------------
+
+_TEXT = (str, bytes, bytearray, memoryview)
+
+
+def to_pwm(value: Any) -> tuple[float, float]:
+    """Two Python floats from update()'s return value, or :class:`BadOutput`.
+
+    Accepted: any iterable of exactly two real numbers (tuple, list, numpy array, ...). Rejected:
+    text (``float("50")`` would accept it), mappings and sets (unordered; also what a fake
+    ``{"score": 100}`` is), complex numbers, objects whose ``__float__`` raises or does not return
+    a float. NaN and infinities pass through: the grader decides what they mean.
+    """
+    expected = "update() must return two numbers (u_left, u_right)"
+    if isinstance(value, _TEXT) or isinstance(value, (dict, set, frozenset)) or hasattr(type(value), "keys"):
+        raise BadOutput(f"{expected}, got {_kind_of(value)}")
+    try:
+        iterator = iter(value)
+        items = []
+        for item in iterator:  # at most three: a generator may be endless
+            items.append(item)
+            if len(items) > 2:
+                break
+    except MemoryError:
+        raise
+    except BaseException:
+        raise BadOutput(f"{expected}, got {_kind_of(value)}") from None
+    if len(items) != 2:
+        raise BadOutput(f"{expected}, got {_kind_of(value)}" + (" with more than 2 values" if len(items) > 2 else ""))
+    out = []
+    for item in items:
+        if isinstance(item, _TEXT) or isinstance(item, complex):
+            raise BadOutput(f"{expected}, got {_kind_of(item)} among them")
+        try:
+            number = float(item)
+        except MemoryError:
+            raise
+        except BaseException:
+            raise BadOutput(f"{expected}; {_kind_of(item)} could not be converted to a number") from None
+        if type(number) is not float:  # float() of a subclass instance is exact; belt and braces
+            raise BadOutput(f"{expected}; {_kind_of(item)} did not convert to a plain float")
+        out.append(number)
+    return out[0], out[1]
+
+
+# --- Python controllers ---------------------------------------------------------------------------
+
+def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: int) -> list[Stepper]:
+    """Run the student's ``entry`` (below ``root``) and build one ``Controller(params, ts)`` per
+    scenario, each with its own params namespace (so one scenario cannot change another's)."""
+    path = os.path.join(root, entry)
+    try:
+        with open(path, "rb") as f:
+            source = f.read()
+    except OSError as exc:
+        raise StartFailure("import_error", f"{entry}: cannot read the file ({exc.strerror})") from None
+    try:
+        code = compile(source, path, "exec", dont_inherit=True)
+    except SyntaxError as exc:
+        raise StartFailure("syntax_error", describe(exc, root, "")) from None
+    except (ValueError, UnicodeDecodeError) as exc:  # NUL bytes, undecodable text
+        raise StartFailure("syntax_error", f"{entry}: not valid Python source ({_safe_str(exc)})") from None
+
+    module = types.ModuleType("controller")
+    module.__file__ = path
+    sys.modules["controller"] = module
+    sys.path.insert(0, root)  # a submission folder may hold helper modules next to controller.py
+    try:
+        exec(code, module.__dict__)
+    except MemoryError:
+        raise
+    except SyntaxError as exc:  # in a helper module the student imports
+        raise StartFailure("syntax_error", describe(exc, root, "")) from None
+    except ImportError as exc:
+        raise StartFailure("import_error", describe(exc, root, f"running {entry}")) from None
+    except BaseException as exc:
+        raise StartFailure("exception", describe(exc, root, f"running {entry}")) from None
+
+    cls = module.__dict__.get("Controller")
+    try:
+        ok = isinstance(cls, type) and callable(getattr(cls, "update", None))
+    except MemoryError:
+        raise
+    except BaseException:
+        ok = False
+    if not ok:
+        raise StartFailure(
+            "import_error",
+            f"{entry} defines no class 'Controller' with a method update(t, state, ref) "
+            "(expected Controller(params, ts) and update(t, state, ref) -> (u_left, u_right))",
+        )
+    steppers: list[Stepper] = []
+    for _ in range(n):
+        try:
+            controller = cls(types.SimpleNamespace(**params), ts)
+        except MemoryError:
+            raise
+        except BaseException as exc:
+            raise StartFailure("exception", describe(exc, root, "Controller(params, ts)")) from None
+
+        def step(obs, c=controller):
+            return c.update(obs[0], tuple(obs[1:7]), (obs[7], obs[8]))
+
+        steppers.append(step)
+    return steppers
+
+
+# --- MathScript controllers (Lab 7) ---------------------------------------------------------------
+# The node's interface as the hardware names it (SPEC "A MathScript controller"). When
+# wblab.mathscript publishes its own table of these names, use that one instead.
+MS_STATE = ("Roll", "Pitch", "Yaw", "RollRate", "PitchRate", "YawRate")
+MS_IMU = ("GyroX", "GyroY", "GyroZ", "AccelX", "AccelY", "AccelZ")
+MS_VARIABLES = ("Variable1", "Variable2", "Variable3", "Variable4")
+MS_GAINS = tuple(f"Gain{k}" for k in range(1, 10))
+
+
+def load_mathscript(root: str, entry: str, ts: float, n: int, options: dict) -> list[Stepper]:
+    """Compile the student's .m text with ``wblab.mathscript`` and make one stepper per scenario."""
+    from wblab.mathscript import compile_mathscript  # imported (trusted) before student input is read
+
+    path = os.path.join(root, entry)
+    try:
+        with open(path, "rb") as f:
+            text = f.read().decode("utf-8")
+    except OSError as exc:
+        raise StartFailure("import_error", f"{entry}: cannot read the file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise StartFailure("syntax_error", f"{entry}: not UTF-8 text") from None
+    try:
+        program = compile_mathscript(text, entry)
+    except MemoryError:
+        raise
+    except Exception as exc:  # the package's errors name the line; keep its message
+        raise StartFailure("syntax_error", f"{_safe_str(exc, 300)}") from None
+    gains = [float(g) for g in (options.get("gains") or [])][: len(MS_GAINS)]
+    gains += [0.0] * (len(MS_GAINS) - len(gains))
+    return [mathscript_stepper(program, ts, gains) for _ in range(n)]
+
+
+def mathscript_stepper(program, ts: float, gains: Sequence[float]) -> Stepper:
+    """One scenario's node: maps an observation to the node's inputs, carries Variable1..4 from one
+    call to the next (0 at start), and returns (CommandL, CommandR)."""
+    variables = {name: 0.0 for name in MS_VARIABLES}
+    fixed = dict(zip(MS_GAINS, gains))
+    fixed.update(RollSetpoint=0.0, TrajectoryData=0.0, dt=ts * 1000.0)
+
+    def step(obs):
+        inputs = dict(fixed)
+        inputs.update(zip(MS_STATE, obs[1:7]))
+        inputs.update(zip(MS_IMU, obs[9:15]))
+        inputs.update(PitchSetpoint=math.degrees(obs[7]), YawSetpoint=math.degrees(obs[8]),
+                      ElapsedTime=obs[0] * 1000.0)
+        inputs.update(variables)
+        outputs = program.run(inputs)
+        for name in MS_VARIABLES:
+            if name in outputs:
+                variables[name] = outputs[name]
+        if "CommandL" not in outputs or "CommandR" not in outputs:
+            raise BadOutput("the MathScript must assign both CommandL and CommandR")
+        return outputs["CommandL"], outputs["CommandR"]
+
+    return step

@@ -1,0 +1,146 @@
+"""The sandboxed runner: the only code that runs next to a student's controller.
+
+Started by :class:`wblab.grade.sandbox.session.SandboxSession` as
+``python -s -B runner.py '<setup JSON>'`` (inside bubblewrap, or as a plain confined process).
+It confines itself (``child_confine``), says HELLO, loads the submission (``child_adapters``) and
+then answers one STEP per loop period until the parent closes the channel.
+
+Nothing here is trusted by the parent: student code shares this process and can change anything in
+it. The runner's job is to make honest submissions work and to give good messages; the parent's
+strict checks of every frame are what keep a hostile one in its place. Standard library only, and
+siblings imported as top-level modules from this folder (never the ``wblab`` package, which need
+not be visible in the sandbox).
+"""
+
+import json
+import os
+import sys
+
+
+def _setup(setup: dict) -> None:
+    """Everything that must happen before the student's code is even read."""
+    import child_confine
+
+    child_confine.close_other_fds({setup["request_fd"], setup["reply_fd"]})
+    child_confine.pin_threads()
+    if setup["kind"] == "mathscript":
+        # Trusted code, imported while the process can still read it; a failure here is the
+        # grader's (reported as "infrastructure"), not the student's.
+        import wblab.mathscript  # noqa: F401
+    import random
+
+    random.seed(setup["seed"])  # determinism: any randomness the student uses starts from the parent's seed
+    if setup.get("uid") is not None:
+        child_confine.reroute_unreachable_imports()
+    child_confine.set_limits(setup["limits"])
+    if setup.get("uid") is not None:
+        child_confine.drop_privileges(setup["uid"], setup["gid"])
+
+
+def main() -> None:
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        setup = json.loads(sys.argv[1])
+        _setup(setup)
+        import child_adapters as adapters
+        import protocol as P
+    except BaseException as exc:  # before HELLO: the sandbox's failure, the parent says "infrastructure"
+        try:
+            sys.stderr.write(f"wblab runner: setup failed: {type(exc).__name__}: {exc}\n")
+        finally:
+            os._exit(87)
+    # The runner's folder stays off the student's import path (its modules are already loaded).
+    sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != here]
+
+    req, rep = setup["request_fd"], setup["reply_fd"]
+    read, write, _exit, getpid = os.read, os.write, os._exit, os.getpid  # bound now: the student may patch os
+    my_pid = getpid()
+
+    def recv_exact(count: int) -> bytes:
+        buf = b""
+        while len(buf) < count:
+            try:
+                chunk = read(req, count - len(buf))
+            except OSError:
+                _exit(P.EXIT_CHANNEL_LOST)
+            if not chunk:  # the parent closed the channel: the session is over
+                _exit(0)
+            buf += chunk
+        return buf
+
+    def recv() -> tuple[int, int, bytes]:
+        kind, seq, length = P.parse_header(recv_exact(P.HEADER.size))
+        return kind, seq, recv_exact(length)
+
+    def send(kind: int, seq: int, payload: bytes = b"") -> None:
+        data = P.frame(kind, seq, payload)
+        try:
+            while data:
+                data = data[write(rep, data):]
+        except OSError:
+            _exit(P.EXIT_CHANNEL_LOST)
+
+    def fail(seq: int, kind: str, message: str) -> None:
+        send(P.FAIL, seq, P.encode_block(P.FAIL_CODE_OF[kind], message))
+        _exit(0)
+
+    send(P.HELLO, 0)
+    kind, seq, payload = recv()
+    if kind != P.INIT:
+        _exit(P.EXIT_CHANNEL_LOST)
+    init = json.loads(payload.decode("utf-8"))
+    root, entry, n = init["root"], init["entry"], int(init["n"])
+
+    failure = None
+    try:
+        if setup["kind"] == "mathscript":
+            steppers = adapters.load_mathscript(root, entry, init["ts"], n, init.get("options") or {})
+        else:
+            steppers = adapters.load_python(root, entry, init["params"], init["ts"], n)
+    except MemoryError:
+        failure = ("memory", "loading the submission ran out of memory")
+    except adapters.StartFailure as exc:
+        failure = (exc.kind, exc.message)
+    finally:
+        if getpid() != my_pid:  # a fork the student made at import must not answer for us
+            _exit(0)
+    if failure is not None:
+        fail(seq, *failure)
+    send(P.READY, seq)
+
+    while True:
+        kind, seq, payload = recv()
+        if kind != P.STEP:
+            _exit(P.EXIT_CHANNEL_LOST)
+        active, obs = P.decode_step(payload, n)
+        results = []
+        out_of_memory = False
+        for i in range(n):
+            if not active[i]:
+                results.append((P.S_INACTIVE, None, None))
+                continue
+            try:
+                results.append((P.S_OK, adapters.to_pwm(steppers[i](obs[i])), None))
+            except MemoryError:
+                out_of_memory = True
+            except adapters.BadOutput as exc:
+                results.append((P.S_BAD_OUTPUT, None, str(exc)))
+            except BaseException as exc:
+                try:
+                    message = adapters.describe(exc, root, "update()")
+                except BaseException:
+                    message = f"update() raised {type(exc).__name__}"
+                results.append((P.S_EXCEPTION, None, message))
+            finally:
+                if getpid() != my_pid:  # a forked copy returning from update() must not answer
+                    _exit(0)
+            if out_of_memory:
+                break
+        if out_of_memory:
+            results = None
+            fail(seq, "memory", "update() ran out of memory")
+        send(P.REPLY, seq, P.encode_reply(results))
+
+
+if __name__ == "__main__":
+    main()

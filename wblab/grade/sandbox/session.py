@@ -1,0 +1,469 @@
+"""A student's controller in a sandboxed child process, driven one loop period at a time.
+
+This is the parent (trusted) side. :class:`SandboxSession` copies the submission, starts the
+runner (inside bubblewrap, or as a confined process), and then exchanges one STEP/REPLY per loop
+period for all scenarios in lock-step. Whatever the child does (garbage, silence, floods, crashes),
+the parent answers with a :class:`Verdict` within its deadlines, never a hang or a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import Sequence
+
+from wblab.grade.sandbox import protocol as P
+from wblab.grade.sandbox.channel import Channel, ChannelClosed, ChannelTimeout
+from wblab.grade.sandbox.isolation import (
+    BOX_SUBMISSION,
+    bubblewrap_available,
+    bwrap_argv,
+    process_argv,
+    sandbox_env,
+    unshare_net_prefix,
+)
+from wblab.grade.sandbox.limits import Limits
+from wblab.grade.sandbox.private_copy import chown_tree, copy_submission
+from wblab.grade.sandbox.uids import UidLease, kill_all, lease_uid
+from wblab.grade.sandbox.verdict import SubmissionFailed, Verdict, clean
+
+OBS_FIELDS = ("t", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot", "theta_ref", "psi_ref",
+              "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z")
+assert len(OBS_FIELDS) == P.N_OBS
+
+KINDS = ("python", "mathscript")
+ISOLATIONS = ("auto", "bubblewrap", "process")
+# What a child may claim in a FAIL: at start-up, and during a loop period.
+_START_FAILS = {"syntax_error", "import_error", "exception", "memory", "bad_output"}
+_STEP_FAILS = {"memory"}
+
+_CRASH_SIGNALS = {signal.SIGSEGV: "a segmentation fault", signal.SIGBUS: "a bus error",
+                  signal.SIGILL: "an illegal instruction", signal.SIGFPE: "a floating-point trap",
+                  signal.SIGABRT: "an abort"}
+
+
+def _fmt_bytes(n: int) -> str:
+    return f"{n / (1 << 20):.0f} MiB" if n >= 1 << 20 else f"{n} bytes"
+
+
+class SandboxSession:
+    """One submission's controller, one instance per scenario, in a child process of its own.
+
+    Use as a context manager; ``__exit__`` (and :meth:`close`) always kill the child's whole
+    process tree and remove the private temporary folder::
+
+        with SandboxSession(path, kind="python", controller_params=p, ts=0.01, n_scenarios=2) as s:
+            s.start()
+            commands = s.step([obs0, obs1])     # [(u_l, u_r) or None, ...]
+
+    Parameters
+    ----------
+    submission : a folder holding ``controller.py`` (or one ``.m`` file for ``kind="mathscript"``),
+        or the file itself.
+    kind : ``"python"`` or ``"mathscript"``.
+    controller_params : given to ``Controller(params, ts)`` with attribute access.
+    ts : the loop period (s).
+    n_scenarios : how many controllers to build (one per scenario, stepped in lock-step).
+    limits : :class:`Limits`.
+    isolation : ``"auto"`` (bubblewrap when :func:`bubblewrap_available`, else process),
+        ``"bubblewrap"`` (RuntimeError here if it is not available) or ``"process"``.
+    options : JSON-safe extras for the child: ``"seed"`` (int, seeds ``random``; default 0) and,
+        for MathScript, ``"gains"`` (up to nine numbers for Gain1..Gain9).
+
+    Attributes
+    ----------
+    isolation : the mode that runs: ``"bubblewrap"`` or ``"process"``.
+    network_isolated : whether the child has no network (always under bubblewrap; in process mode
+        only when ``unshare -n`` works).
+    uid : the unprivileged uid the student's code runs as (None when the grader is not root).
+    failures : scenario index -> Verdict, for scenarios whose controller raised or returned
+        something that is not two numbers; those scenarios are not stepped again.
+    """
+
+    def __init__(self, submission: Path, *, kind: str, controller_params: dict[str, float], ts: float,
+                 n_scenarios: int, limits: Limits = Limits(), isolation: str = "auto",
+                 options: dict | None = None) -> None:
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
+        if isolation not in ISOLATIONS:
+            raise ValueError(f"isolation must be one of {ISOLATIONS}, not {isolation!r}")
+        if int(n_scenarios) < 1:
+            raise ValueError("n_scenarios must be >= 1")
+        if not (float(ts) > 0 and math.isfinite(float(ts))):
+            raise ValueError("ts must be a positive number of seconds")
+        self.submission = Path(submission)
+        self.kind = kind
+        self.controller_params = {str(k): float(v) for k, v in controller_params.items()}
+        self.ts = float(ts)
+        self.n = int(n_scenarios)
+        self.limits = limits
+        self.options = dict(options or {})
+        json.dumps(self.options)  # must be JSON-safe: it crosses to the child as JSON
+        self.seed = int(self.options.get("seed", 0))
+        if isolation == "bubblewrap" and not bubblewrap_available():
+            raise RuntimeError("isolation='bubblewrap' was asked for, but bubblewrap does not run here")
+        self.isolation = "bubblewrap" if isolation != "process" and bubblewrap_available() else "process"
+        self.network_isolated = self.isolation == "bubblewrap" or bool(unshare_net_prefix())
+        self.uid: int | None = None
+        self.failures: dict[int, Verdict] = {}
+
+        self._tmp: Path | None = None
+        self._lease: UidLease | None = None
+        self._proc: subprocess.Popen | None = None
+        self._channel: Channel | None = None
+        self._seq = 0
+        self._started = False
+        self._closed = False
+        self._dead: SubmissionFailed | None = None
+        self._spent_total = 0.0
+        self._spent_steps = 0.0
+        self._step_budget = self.limits.wall_per_scenario * self.n
+
+    # -- context manager -------------------------------------------------------------------------
+    def __enter__(self) -> "SandboxSession":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- captured output -------------------------------------------------------------------------
+    @property
+    def stdout(self) -> str:
+        """The child's stdout (first ``limits.output_bytes``; a note says how much was discarded)."""
+        return self._channel.stdout.text() if self._channel else ""
+
+    @property
+    def stderr(self) -> str:
+        """The child's stderr, capped like :attr:`stdout`."""
+        return self._channel.stderr.text() if self._channel else ""
+
+    # -- start -----------------------------------------------------------------------------------
+    def start(self) -> None:
+        """Spawn the sandbox, load the submission and build one controller per scenario.
+
+        Raises SubmissionFailed (syntax_error, import_error, exception, timeout, memory, killed,
+        bad_output, or infrastructure when the sandbox itself could not come up).
+        """
+        if self._started:
+            raise RuntimeError("start() was already called")
+        self._started = True
+        t0 = time.monotonic()
+        try:
+            self._spawn()
+            deadline = t0 + min(self.limits.wall_start, self.limits.wall_total)
+            self._hello(deadline)
+            self._init(deadline)
+        except SubmissionFailed as exc:
+            self._die(exc)
+            raise
+        finally:
+            self._spent_total += time.monotonic() - t0
+
+    def _spawn(self) -> None:
+        self._tmp = Path(tempfile.mkdtemp(prefix="wblab-sandbox-"))
+        entry = copy_submission(self.submission, self._tmp / "submission", self.kind)
+        self._entry = entry
+        self._lease = lease_uid()
+        uid = gid = None
+        work = self._tmp / "work"
+        os.mkdir(work, 0o700)
+        if self._lease is not None:
+            uid, gid = self._lease.uid, self._lease.gid
+            self.uid = uid
+            # The sandbox's uid owns its copy and work folder, with no bits for anyone else; the
+            # folder above is traversable only (0711), so no other uid can even list it.
+            chown_tree(self._tmp / "submission", uid, gid)
+            os.chown(work, uid, gid)
+            os.chmod(self._tmp, 0o711)
+        req_r, req_w = os.pipe()
+        rep_r, rep_w = os.pipe()
+        out_r, out_w = os.pipe()
+        err_r, err_w = os.pipe()
+        lim = self.limits
+        setup = {
+            "request_fd": req_r, "reply_fd": rep_w, "kind": self.kind, "uid": uid, "gid": gid,
+            "seed": self.seed,
+            "limits": {"cpu_seconds": lim.cpu_seconds, "memory_bytes": lim.memory_bytes,
+                       "file_size_bytes": lim.file_size_bytes, "open_files": lim.open_files,
+                       "processes": lim.processes},
+        }
+        if self.isolation == "bubblewrap":
+            self._root = BOX_SUBMISSION
+            argv = bwrap_argv(self._tmp, setup, tmp_bytes=lim.tmp_bytes, need_wblab=self.kind == "mathscript",
+                              as_root=os.geteuid() == 0)
+            env, cwd = sandbox_env("/tmp"), str(self._tmp)
+        else:
+            self._root = str(self._tmp / "submission")
+            argv = process_argv(setup, no_network=True)
+            env, cwd = sandbox_env(str(work)), str(work)
+        try:
+            self._proc = subprocess.Popen(
+                argv, stdin=subprocess.DEVNULL, stdout=out_w, stderr=err_w, pass_fds=(req_r, rep_w),
+                env=env, cwd=cwd, close_fds=True,
+                start_new_session=True,  # its own session and process group: killed as one
+            )
+        except OSError as exc:
+            for fd in (req_r, req_w, rep_r, rep_w, out_r, out_w, err_r, err_w):
+                os.close(fd)
+            raise SubmissionFailed(Verdict("infrastructure", "the sandbox could not be started"),
+                                   detail=f"{argv[0]}: {exc}") from None
+        finally:
+            pass
+        for fd in (req_r, rep_w, out_w, err_w):  # the child's ends
+            os.close(fd)
+        self._channel = Channel(req_w, rep_r, out_r, err_r, lim.output_bytes)
+
+    def _hello(self, deadline: float) -> None:
+        """HELLO comes before any student code runs, so a failure here is the sandbox's own."""
+        try:
+            kind, seq, payload = self._channel.receive(deadline, 0)
+            if (kind, seq, payload) != (P.HELLO, 0, b""):
+                raise P.ProtocolError("expected HELLO")
+        except (ChannelTimeout, ChannelClosed, P.ProtocolError) as exc:
+            self._terminate()
+            raise SubmissionFailed(
+                Verdict("infrastructure", "the grading sandbox failed to start (not your submission's fault)"),
+                detail=f"{type(exc).__name__} before HELLO; exit {self._returncode()}; stderr: {self.stderr[-2000:]}",
+            ) from None
+
+    def _init(self, deadline: float) -> None:
+        init = {"root": self._root, "entry": self._entry, "params": self.controller_params, "ts": self.ts,
+                "n": self.n, "options": self.options}
+        self._seq = 1
+        kind, payload = self._exchange(P.frame(P.INIT, 1, json.dumps(init).encode()), deadline, "start")
+        if kind == P.READY and not payload:
+            return
+        if kind == P.FAIL:
+            try:
+                what, message = P.decode_fail(payload)
+            except P.ProtocolError:
+                what, message = None, ""
+            if what in _START_FAILS:
+                raise SubmissionFailed(Verdict(what, clean(message) or what.replace("_", " ")))
+        raise self._bad_output("sent a malformed answer while loading")
+
+    # -- step ------------------------------------------------------------------------------------
+    def step(self, obs: Sequence[Sequence[float]], active: Sequence[bool] | None = None
+             ) -> list[tuple[float, float] | None]:
+        """One loop period for every scenario: ``obs[i]`` holds the OBS_FIELDS of scenario i.
+
+        Returns (u_left, u_right) per active scenario, None for inactive or failed ones. A scenario
+        whose controller raises or returns something that is not two numbers is recorded in
+        :attr:`failures` (and inactive from then on); the others go on. A failure of the whole
+        child (timeout, memory, crash, exit, tampering with the channel) raises SubmissionFailed,
+        and so does every later call.
+        """
+        if self._dead is not None:
+            raise self._dead
+        if not self._started or self._closed:
+            raise RuntimeError("step() needs a started, open session")
+        if len(obs) != self.n:
+            raise ValueError(f"step() needs {self.n} observations, got {len(obs)}")
+        rows = []
+        for row in obs:
+            row = tuple(float(v) for v in row)
+            if len(row) != P.N_OBS:
+                raise ValueError(f"an observation has {P.N_OBS} fields ({', '.join(OBS_FIELDS)})")
+            rows.append(row)
+        wanted = [True] * self.n if active is None else [bool(a) for a in active]
+        if len(wanted) != self.n:
+            raise ValueError(f"active needs {self.n} flags")
+        act = [a and i not in self.failures for i, a in enumerate(wanted)]
+        if not any(act):
+            return [None] * self.n
+        try:
+            return self._step(rows, act)
+        except SubmissionFailed as exc:
+            self._die(exc)
+            raise
+
+    def _step(self, rows: list[tuple[float, ...]], act: list[bool]) -> list[tuple[float, float] | None]:
+        if self._channel.pending():
+            raise self._bad_output("wrote to the grader's channel out of turn")
+        budget = min(self._step_budget - self._spent_steps, self.limits.wall_total - self._spent_total)
+        t0 = time.monotonic()
+        self._seq += 1
+        self._active_now = act
+        try:
+            kind, payload = self._exchange(P.frame(P.STEP, self._seq, P.encode_step(act, rows)),
+                                           t0 + max(budget, 0.0), "step")
+        finally:
+            elapsed = time.monotonic() - t0
+            self._spent_steps += elapsed
+            self._spent_total += elapsed
+        if kind == P.FAIL:
+            try:
+                what, message = P.decode_fail(payload)
+            except P.ProtocolError:
+                what = None
+            if what in _STEP_FAILS:
+                raise SubmissionFailed(Verdict(what, clean(message) or "out of memory", self._one_active()))
+            raise self._bad_output("sent a malformed answer")
+        if kind != P.REPLY:
+            raise self._bad_output("sent a malformed answer")
+        try:
+            results = P.decode_reply(payload, act)
+        except P.ProtocolError:
+            raise self._bad_output("sent a malformed answer") from None
+        out: list[tuple[float, float] | None] = []
+        for i, (status, command, message) in enumerate(results):
+            if status == P.S_OK:
+                out.append(command)
+                continue
+            if status in P.STATUS_NAMES:
+                t = rows[i][0]
+                self.failures[i] = Verdict(P.STATUS_NAMES[status],
+                                           clean(f"scenario {i}, t = {t:.3f} s: {message}"), i)
+            out.append(None)
+        return out
+
+    # -- exchanging one frame --------------------------------------------------------------------
+    def _exchange(self, request: bytes, deadline: float, phase: str) -> tuple[int, bytes]:
+        """Send ``request``, read the answer with the same seq; every failure becomes a verdict."""
+        max_len = max(P.max_reply_length(self.n), P.max_fail_length())
+        try:
+            self._channel.send(request, deadline)
+            kind, seq, payload = self._channel.receive(deadline, max_len)
+        except ChannelTimeout:
+            raise self._timeout(phase) from None
+        except ChannelClosed:
+            raise self._ended() from None
+        except P.ProtocolError:
+            raise self._bad_output("sent a malformed answer") from None
+        if seq != self._seq:
+            raise self._bad_output("sent an answer out of sequence")
+        return kind, payload
+
+    def _one_active(self) -> int | None:
+        act = getattr(self, "_active_now", None) or []
+        idx = [i for i, a in enumerate(act) if a]
+        return idx[0] if len(idx) == 1 else None
+
+    # -- verdicts --------------------------------------------------------------------------------
+    def _output_note(self) -> str:
+        total = self._channel.stdout.total + self._channel.stderr.total if self._channel else 0
+        if total > self.limits.output_bytes:
+            return (f" (it also printed {_fmt_bytes(total)}; output past "
+                    f"{_fmt_bytes(self.limits.output_bytes)} is discarded)")
+        return ""
+
+    def _timeout(self, phase: str) -> SubmissionFailed:
+        lim = self.limits
+        if phase == "start":
+            msg = (f"loading the submission and building Controller(params, ts) took longer than "
+                   f"{min(lim.wall_start, lim.wall_total):g} s (an endless loop or a long sleep at import?)")
+            return SubmissionFailed(Verdict("timeout", msg + self._output_note()))
+        msg = (f"update() did not return in time: all loop periods together may take "
+               f"{lim.wall_per_scenario:g} s per scenario ({self._step_budget:g} s for {self.n}) and "
+               f"{lim.wall_total:g} s in all (an endless loop or a long sleep?)")
+        return SubmissionFailed(Verdict("timeout", msg + self._output_note(), self._one_active()))
+
+    def _bad_output(self, what: str) -> SubmissionFailed:
+        return SubmissionFailed(Verdict(
+            "bad_output",
+            f"the controller's process {what}: only update()'s two numbers may cross to the grader "
+            "(do not write to, close or reuse file descriptors you did not open)",
+            self._one_active()))
+
+    def _returncode(self) -> int | None:
+        if self._proc is None:
+            return None
+        try:
+            return self._proc.wait(timeout=0)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def _ended(self) -> SubmissionFailed:
+        """The channel closed: read how the child ended (waiting a moment for it to finish dying)."""
+        try:
+            rc = self._proc.wait(timeout=1.0)
+        except subprocess.TimeoutExpired:
+            return self._bad_output("closed the grader's channel")
+        signo = -rc if rc < 0 else (rc - 128 if self.isolation == "bubblewrap" and rc > 128 else None)
+        where = self._one_active()
+        if rc == P.EXIT_CHANNEL_LOST:
+            return self._bad_output("closed or corrupted the grader's channel")
+        if signo == signal.SIGXCPU:
+            return SubmissionFailed(Verdict(
+                "timeout", f"the controller used more than {self.limits.cpu_seconds} s of CPU time", where))
+        if signo in _CRASH_SIGNALS:
+            return SubmissionFailed(Verdict(
+                "killed", f"the controller's process crashed ({_CRASH_SIGNALS[signo]}, "
+                f"{signal.Signals(signo).name}); ctypes or a C extension?", where))
+        if signo == signal.SIGKILL:
+            return SubmissionFailed(Verdict(
+                "killed", "the controller's process was killed (SIGKILL: out of memory, or its CPU limit)", where))
+        if signo is not None:
+            try:
+                name = signal.Signals(signo).name
+            except ValueError:
+                name = f"signal {signo}"
+            return SubmissionFailed(Verdict("killed", f"the controller's process was ended by {name}", where))
+        return SubmissionFailed(Verdict(
+            "killed", f"the controller's process exited (status {rc}) instead of answering; a controller "
+            "must return from update(), never call os._exit() or end the process", where))
+
+    # -- ending ----------------------------------------------------------------------------------
+    def _die(self, exc: SubmissionFailed) -> None:
+        self._dead = exc
+        self._terminate()
+
+    def _terminate(self) -> None:
+        """Kill the child's whole tree now and reap it; capture what output is left."""
+        proc = self._proc
+        if proc is not None and proc.returncode is None:
+            try:
+                # the whole process group: the runner (or bwrap, whose death takes the sandbox's
+                # pid namespace with it) and whatever the student forked without setsid()
+                os.killpg(proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        if self._lease is not None:
+            kill_all(self._lease.uid)  # and those that left the group: everything of the session's uid
+        if proc is not None:
+            try:
+                proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                try:
+                    proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    pass
+        if self._channel is not None:
+            self._channel.drain(timeout=0.2)
+
+    def close(self) -> None:
+        """Kill the child's whole process tree, remove the private folder, free the uid. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._terminate()
+        finally:
+            if self._channel is not None:
+                self._channel.close()
+            if self._tmp is not None:
+                _remove_tree(self._tmp)
+            if self._lease is not None:
+                self._lease.release()
+                self._lease = None
+
+
+def _remove_tree(path: Path) -> None:
+    """rmtree that also works when not root (the copy's folders are 0500). It never follows the
+    symlinks a student may have planted in the work folder."""
+    def make_writable(func, p, _exc):
+        try:
+            os.chmod(os.path.dirname(p), 0o700)
+            func(p)
+        except OSError:
+            pass
+
+    shutil.rmtree(path, onerror=make_writable)

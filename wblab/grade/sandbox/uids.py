@@ -1,0 +1,152 @@
+"""One otherwise unused uid/gid per sandbox, when the grader runs as root.
+
+Why one per session rather than a shared ``nobody``: RLIMIT_NPROC counts every process of a uid
+(a shared uid would let one student's fork bomb starve another's sandbox); killing "every process
+of this uid" reaches exactly the session's processes, even those that left its process group; and
+two students' sandboxes can neither signal, ptrace nor read each other's files.
+
+A uid is held by an exclusive ``flock`` on a file in a root-only directory, so concurrent graders
+on one machine (``--jobs``, or two grading runs) never share one. The kernel frees the lock if the
+grader dies; :func:`lease_uid` then sweeps any process a crashed run left under that uid.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import stat
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+# Far above ordinary accounts (1000-60000), nobody (65534) and the usual subuid ranges of
+# rootless containers (100000 + 65536 k), and below 2**31 so no tool mistakes it for -1.
+POOL_START = 1_900_000_000
+POOL_SIZE = 4096
+_FALLBACK_POOLS = ((POOL_START, POOL_SIZE), (61000, 4000))
+
+
+@dataclass
+class UidLease:
+    """A uid/gid pair this grader holds until :meth:`release`."""
+
+    uid: int
+    gid: int
+    _fd: int = field(repr=False, default=-1)
+
+    def release(self) -> None:
+        if self._fd >= 0:
+            os.close(self._fd)  # closing drops the flock
+            self._fd = -1
+
+
+def _mapped(path: str, start: int, size: int) -> bool:
+    """Whether [start, start+size) lies inside one range of a uid_map/gid_map (containers map few)."""
+    try:
+        with open(path) as f:
+            rows = [tuple(int(x) for x in line.split()) for line in f if line.strip()]
+    except OSError:
+        return True  # no user namespaces: every id exists
+    return any(inside <= start and start + size <= inside + count for inside, _, count in rows)
+
+
+def _pool() -> tuple[int, int] | None:
+    for start, size in _FALLBACK_POOLS:
+        if _mapped("/proc/self/uid_map", start, size) and _mapped("/proc/self/gid_map", start, size):
+            return start, size
+    return None
+
+
+def _lock_dir() -> str | None:
+    """A directory only root can write, for the lock files (checked, not trusted by name: a local
+    user may have pre-created a look-alike in /tmp)."""
+    for path in ("/run/wblab-sandbox-uids", os.path.join(tempfile.gettempdir(), "wblab-sandbox-uids-0")):
+        try:
+            os.mkdir(path, 0o700)
+        except FileExistsError:
+            pass
+        except OSError:
+            continue
+        try:
+            st = os.lstat(path)
+        except OSError:
+            continue
+        if stat.S_ISDIR(st.st_mode) and st.st_uid == 0 and not st.st_mode & 0o022:
+            return path
+    return None
+
+
+def lease_uid() -> UidLease | None:
+    """A fresh uid/gid for one session, or None when not root or no pool is usable (the caller
+    then runs without a uid drop, and says so)."""
+    if os.geteuid() != 0:
+        return None
+    pool, lock_dir = _pool(), _lock_dir()
+    if pool is None or lock_dir is None:
+        return None
+    start, size = pool
+    first = (os.getpid() * 2654435761) % size  # spread concurrent graders over the pool
+    for k in range(size):
+        uid = start + (first + k) % size
+        fd = os.open(os.path.join(lock_dir, str(uid)), os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        kill_all(uid)  # leftovers of a grader that died while holding this uid
+        return UidLease(uid, uid, fd)
+    return None
+
+
+def processes_of(uid: int, names: list[str] | None = None) -> list[int]:
+    """Live (non-zombie) processes whose real, effective, saved or fs uid is ``uid`` (among the
+    pids ``names``, or all)."""
+    pids = []
+    for name in names if names is not None else os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/status") as f:
+                text = f.read()
+        except OSError:
+            continue
+        state = uids = None
+        for line in text.splitlines():
+            if line.startswith("State:"):
+                state = line.split()[1]
+            elif line.startswith("Uid:"):
+                uids = {int(x) for x in line.split()[1:]}
+        if uids and uid in uids and state not in ("Z", "X"):
+            pids.append(int(name))
+    return pids
+
+
+def _kill_if_owned(pid: int, uid: int) -> None:
+    """SIGKILL ``pid`` only if it still belongs to ``uid``: through a pidfd, so a pid the kernel
+    recycled for some other process between the scan and the kill is never hit."""
+    try:
+        pidfd = os.pidfd_open(pid)
+    except (OSError, AttributeError):
+        return
+    try:
+        if pid in processes_of(uid, [str(pid)]):
+            signal.pidfd_send_signal(pidfd, signal.SIGKILL)
+    except OSError:
+        pass
+    finally:
+        os.close(pidfd)
+
+
+def kill_all(uid: int, rounds: int = 50) -> bool:
+    """SIGKILL every process of ``uid`` until none is left (a fork bomb may add some between two
+    scans; killed ones cannot fork, so this converges). True when none is left."""
+    for _ in range(rounds):
+        pids = processes_of(uid)
+        if not pids:
+            return True
+        for pid in pids:
+            _kill_if_owned(pid, uid)
+        time.sleep(0.005)
+    return not processes_of(uid)
