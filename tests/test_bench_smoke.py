@@ -1,0 +1,58 @@
+"""Smoke test of the plant benchmark (issue 2): ``bench/bench_plant.py --quick --json`` runs and
+its JSON has the promised structure.
+
+Timings are never asserted (they depend on the machine and its load); only that each is a finite
+positive number. Accuracy is a correctness property of the plant, so wblab's error against the
+tight DOP853 reference is asserted.
+"""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parents[1] / "bench" / "bench_plant.py"
+METHODS = {
+    "wblab", "wblab-2", "controlbook", "python-control", "solve_ivp-RK45", "solve_ivp-DOP853",
+    "reference",
+}
+
+
+def _run_quick():
+    # --quick flies 10 s; every leg, python-control included, fits well inside the time a smoke
+    # test may take, so --skip-slow is not needed here.
+    proc = subprocess.run(
+        [sys.executable, str(BENCH), "--quick", "--json"],
+        capture_output=True, text=True, timeout=120,  # a hang guard, not a timing assertion
+    )
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_quick_json_has_every_method_with_finite_numbers():
+    out = _run_quick()
+    methods = {m["key"]: m for m in out["methods"]}
+    assert METHODS <= set(methods)
+    periods = out["scenario"]["periods"]
+    assert periods == 1000  # 10 s at 100 Hz
+    for key, m in methods.items():
+        for field in ("wall_s", "per_period_us", "ratio_vs_wblab"):
+            assert math.isfinite(m[field]) and m[field] > 0, (key, field, m[field])
+        assert math.isfinite(m["max_err"]) and m["max_err"] >= 0, (key, m["max_err"])
+    assert methods["reference"]["max_err"] == 0.0
+    assert methods["wblab"]["ratio_vs_wblab"] == 1.0
+
+    # Accuracy of the plant: RK4 at Ts = 0.01 tracks the tight reference closely, and the
+    # controlbook baseline, the same equations and the same RK4, agrees with it to rounding.
+    assert methods["wblab"]["max_err"] < 1e-6
+    assert methods["wblab-2"]["max_err"] < methods["wblab"]["max_err"]
+    assert math.isclose(methods["controlbook"]["max_err"], methods["wblab"]["max_err"],
+                        rel_tol=1e-6)
+
+    goals = {g["vs"]: g for g in out["goals"]}
+    assert set(goals) == {"controlbook", "python-control"}
+    assert all(g["verdict"] in ("PASS", "FAIL") for g in goals.values())
+    assert set(out["startup_s"]) and all(
+        math.isfinite(v) and v > 0 for v in out["startup_s"].values()
+    )
