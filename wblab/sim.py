@@ -98,6 +98,7 @@ def simulate(
     substeps: int = 1,
     sensor: GaussianSensor | None = None,
     name: str = "controller",
+    seed: int = 0,
 ) -> Trajectory:
     """Fly ``controller`` on the plant for ``duration`` seconds at loop period ``ts``.
 
@@ -122,10 +123,22 @@ def simulate(
     cmds = np.empty((n, 2))
     refs = np.empty((n, 2))
     update = controller.update
+    # A MathScript node also reads the IMU: rate gyros with Appendix A's σ_gyro, and the
+    # accelerometers' specific force from the plant's accelerations under the held command.
+    imu = getattr(controller, "needs_imu", False)
+    if imu:
+        from wblab.imu import body_rates, specific_force
+
+        gyro_rng = np.random.default_rng(seed)
+        forces = (0.0, 0.0)
     for k in range(n):
         t = float(t_arr[k])
         ref = (theta_ref(t), psi_ref(t))
         seen = measure(t, x) if measure else x
+        if imu:
+            qdd = plant.derivative(x, *forces)[3:]
+            gyro = np.asarray(body_rates(x)) + params.sigma_gyro * gyro_rng.standard_normal(3)
+            controller.observe_imu(tuple(gyro.tolist()), specific_force(params, x, qdd))
         try:
             out = update(t, seen, ref)
         except Exception as exc:  # any failure of the controller's own code
@@ -140,6 +153,8 @@ def simulate(
         us[k] = (clip_pwm(u_l), clip_pwm(u_r))
         refs[k] = ref
         if k + 1 < n:
+            if imu:
+                forces = plant.forces(u_l, u_r)
             x = plant.advance(x, u_l, u_r, ts)
             if not math.isfinite(sum(x)):
                 raise PlantDiverged(

@@ -10,7 +10,8 @@ from wblab.params import Params
 BUILTIN = ("none", "open-loop", "pd", "slc", "pid")
 CONTROLLER_HELP = (
     "none (zero PWM) | open-loop (Lab 3: F_e, zero torque) | pd (Lab 5) | slc (Lab 6) | "
-    "pid (Lab 7) | PATH to a controller.py (or a folder holding one)"
+    "pid (Lab 7) | PATH to a controller.py (or a folder holding one) | PATH.m (MathScript, "
+    "run as the WBRT loop runs it; Gain1..9 from --gains)"
 )
 
 
@@ -22,9 +23,18 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
     for pd, slc and pid (their design defaults when None).
     """
     from wblab.controllers.openloop import OpenLoopController, ZeroController
+    from wblab.design.gains import load_gains
 
+    if spec.endswith(".m"):
+        from wblab.mathscript.exporter import gain_slots
+        from wblab.mathscript.wbrt import load_mathscript_controller
+
+        slots = gain_slots(load_gains(gains_path)[0]) if gains_path is not None else ()
+        if not Path(spec).is_file():
+            raise WblabError(f"--controller: {spec}: no such MathScript file")
+        return load_mathscript_controller(Path(spec), ts, slots), spec
     if gains_path is not None and spec not in ("pd", "slc", "pid"):
-        raise WblabError(f"--gains: only the pd, slc and pid controllers take gains, not {spec!r}")
+        raise WblabError(f"--gains: only pd, slc, pid and .m controllers take gains, not {spec!r}")
     if spec == "none":
         return ZeroController(params, ts), "none"
     if spec == "open-loop":
@@ -32,7 +42,6 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
     if spec in ("pd", "slc", "pid"):
         from wblab.controllers.cascade import DERIVATIVES
         from wblab.controllers.reference import reference_controller
-        from wblab.design.gains import load_gains
 
         if derivative not in DERIVATIVES:
             raise WblabError(f"--derivative: expected one of {', '.join(DERIVATIVES)}, got {derivative!r}")
