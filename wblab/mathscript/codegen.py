@@ -202,7 +202,7 @@ class _Emitter:
             return f"_not({operand}, {self.site(e)})"
         op = e.op
         if op in ("&&", "||"):
-            return f"(1.0 if {self.condition(e)} else 0.0)"
+            return f"(1.0 if {self.truth(e)} else 0.0)"
         left, right = self.value(e.left), self.value(e.right)
         if op in _ARITHMETIC:
             return f"({left} {_ARITHMETIC[op]} {right})"
@@ -218,21 +218,28 @@ class _Emitter:
         return f"{helper}({left}, {right}, {self.site(e)})"
 
     def condition(self, e) -> str:
-        """Python source for e as an if/while condition: a bool, with MATLAB's short-circuit
-        for && and || and, in a condition, for & and | too."""
+        """Python source for e as an if/while condition (a bool). There MATLAB short-circuits
+        & and | as well, along the chain of them at the top of the condition (as Octave does)."""
+        if isinstance(e, n.Binary) and e.op in ("&", "|"):
+            joiner = "and" if e.op == "&" else "or"
+            return f"({self.condition(e.left)} {joiner} {self.condition(e.right)})"
+        return self.truth(e)
+
+    def truth(self, e) -> str:
+        """Python source for e as a logical (a bool): NaN is an error, && and || short-circuit."""
         if isinstance(e, n.Binary):
             if e.op in _COMPARISON:
                 return f"({self.value(e.left)} {_COMPARISON[e.op]} {self.value(e.right)})"
-            if e.op in ("&&", "&"):
-                return f"({self.condition(e.left)} and {self.condition(e.right)})"
-            if e.op in ("||", "|"):
-                return f"({self.condition(e.left)} or {self.condition(e.right)})"
+            if e.op in ("&&", "||"):
+                joiner = "and" if e.op == "&&" else "or"
+                return f"({self.truth(e.left)} {joiner} {self.truth(e.right)})"
+            if e.op in ("&", "|"):
+                return f"({self.value(e)} == 1.0)"  # 0.0 or 1.0, never NaN
         if isinstance(e, n.Unary) and e.op == "~":
-            return f"(not {self.condition(e.operand)})"
+            return f"(not {self.truth(e.operand)})"
         if isinstance(e, n.Num):
             return "True" if e.value != 0.0 else "False"
         return f"_truth({self.value(e)}, {self.site(e)})"
-
 
 def _has_loop(stmts) -> bool:
     for s in stmts:

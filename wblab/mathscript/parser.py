@@ -205,9 +205,10 @@ def _token_error(exc, seen: list) -> tuple[str, int, int]:
 
 def _missing_end(opener, seen: list) -> tuple[str, int, int]:
     message = f"{opener.value} opened at line {opener.line} has no matching end"
-    index = next((k for k, t in enumerate(seen) if t is opener), None)
-    if index and seen[index - 1].type == "ELSE" and seen[index - 1].line == opener.line:
-        message += "; 'else if' opens a new if that needs its own end (did you mean elseif?)"
+    else_if = [b for a, b in zip(seen, seen[1:]) if a.type == "ELSE" and b.type == "IF" and a.line == b.line]
+    if else_if:
+        message += (f"; 'else if' at line {else_if[0].line} opens a new if that needs its own end "
+                    "(did you mean elseif?)")
     return message, opener.line, opener.column
 
 

@@ -278,6 +278,8 @@ def colon(start: float, step: float, stop: float, site: int):
         return map(float, range(int(start), int(math.floor(stop)) + 1 if step > 0 else
                                 int(math.ceil(stop)) - 1, int(step)))
     q = (stop - start) / step
+    if math.isinf(q):  # more values than doubles can count: the step limit ends it
+        return (start + k * step for k in itertools.count())
     # A quotient a few ulps short of an integer counts as that integer (0:0.1:0.3 has 4 values).
     count = int(math.floor(q + 3.0 * _EPS * max(1.0, abs(q)))) + 1
     # ... and so does a stop that one more step reaches within round-off (1.8:0.05:1.9 has 3).
