@@ -184,17 +184,44 @@ def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: i
 
 
 # --- MathScript controllers (Lab 7) ---------------------------------------------------------------
-# The node's interface as the hardware names it (SPEC "A MathScript controller"). When
-# wblab.mathscript publishes its own table of these names, use that one instead.
-MS_STATE = ("Roll", "Pitch", "Yaw", "RollRate", "PitchRate", "YawRate")
-MS_IMU = ("GyroX", "GyroY", "GyroZ", "AccelX", "AccelY", "AccelZ")
-MS_VARIABLES = ("Variable1", "Variable2", "Variable3", "Variable4")
-MS_GAINS = tuple(f"Gain{k}" for k in range(1, 10))
+
+class StepFailure(Exception):
+    """A loop period failed with a message already in the student's terms (e.g. a MathScript
+    run-time error, which names its own line)."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+        self.message = message
+
+
+def _node_inputs(obs: Sequence[float], ts: float) -> dict[str, float]:
+    """The node's inputs for one observation (SPEC "A MathScript controller"): states in rad and
+    rad/s, the IMU as measured, set points in DEGREES as typed on the front panel, dt and
+    ElapsedTime in milliseconds. Gains and Variable1..4 are added by the stepper."""
+    return {
+        "Roll": obs[1], "Pitch": obs[2], "Yaw": obs[3],
+        "RollRate": obs[4], "PitchRate": obs[5], "YawRate": obs[6],
+        "GyroX": obs[9], "GyroY": obs[10], "GyroZ": obs[11],
+        "AccelX": obs[12], "AccelY": obs[13], "AccelZ": obs[14],
+        "RollSetpoint": 0.0, "PitchSetpoint": math.degrees(obs[7]), "YawSetpoint": math.degrees(obs[8]),
+        "TrajectoryData": 0.0, "dt": ts * 1000.0, "ElapsedTime": obs[0] * 1000.0,
+    }
+
+
+def warm_up_mathscript() -> None:
+    """Import the MathScript compiler and its parser (trusted code) before any student input is
+    read and before the uid drop; a failure here is the grader's, not the student's."""
+    from wblab.mathscript import compile_mathscript
+
+    compile_mathscript("CommandL = 0;\nCommandR = 0;\n", "warm-up.m")
 
 
 def load_mathscript(root: str, entry: str, ts: float, n: int, options: dict) -> list[Stepper]:
-    """Compile the student's .m text with ``wblab.mathscript`` and make one stepper per scenario."""
-    from wblab.mathscript import compile_mathscript  # imported (trusted) before student input is read
+    """Compile the student's .m text with ``wblab.mathscript`` and make one stepper per scenario.
+
+    This is the one place that knows the MathScript package's API (``compile_mathscript(text,
+    filename)``, ``Program.make_fast(inputs, outputs)``, ``interface``'s name tables)."""
+    from wblab.mathscript import compile_mathscript, interface
 
     path = os.path.join(root, entry)
     try:
@@ -204,37 +231,37 @@ def load_mathscript(root: str, entry: str, ts: float, n: int, options: dict) -> 
         raise StartFailure("import_error", f"{entry}: cannot read the file ({exc.strerror})") from None
     except UnicodeDecodeError:
         raise StartFailure("syntax_error", f"{entry}: not UTF-8 text") from None
+    gain_names = [name for name in interface.INPUT_NAMES if name.startswith("Gain")]
+    gains = [float(g) for g in (options.get("gains") or [])][: len(gain_names)]
+    gains += [0.0] * (len(gain_names) - len(gains))
+    outputs = ("CommandL", "CommandR", *interface.STATE_NAMES)
     try:
         program = compile_mathscript(text, entry)
+        fast = program.make_fast(interface.INPUT_NAMES, outputs)
     except MemoryError:
         raise
-    except Exception as exc:  # the package's errors name the line; keep its message
-        raise StartFailure("syntax_error", f"{_safe_str(exc, 300)}") from None
-    gains = [float(g) for g in (options.get("gains") or [])][: len(MS_GAINS)]
-    gains += [0.0] * (len(MS_GAINS) - len(gains))
-    return [mathscript_stepper(program, ts, gains) for _ in range(n)]
+    except Exception as exc:  # MathScriptError: "file:line:col: message", already the student's terms
+        raise StartFailure("syntax_error", _safe_str(exc, 300)) from None
+    fixed = dict(zip(gain_names, gains))
+    return [mathscript_stepper(fast, interface.INPUT_NAMES, interface.STATE_NAMES, fixed, ts) for _ in range(n)]
 
 
-def mathscript_stepper(program, ts: float, gains: Sequence[float]) -> Stepper:
-    """One scenario's node: maps an observation to the node's inputs, carries Variable1..4 from one
-    call to the next (0 at start), and returns (CommandL, CommandR)."""
-    variables = {name: 0.0 for name in MS_VARIABLES}
-    fixed = dict(zip(MS_GAINS, gains))
-    fixed.update(RollSetpoint=0.0, TrajectoryData=0.0, dt=ts * 1000.0)
+def mathscript_stepper(fast, input_names, state_names, fixed: dict[str, float], ts: float) -> Stepper:
+    """One scenario's node: carries Variable1..4 from one call to the next (0 at start) and returns
+    (CommandL, CommandR)."""
+    state = {name: 0.0 for name in state_names}
 
     def step(obs):
-        inputs = dict(fixed)
-        inputs.update(zip(MS_STATE, obs[1:7]))
-        inputs.update(zip(MS_IMU, obs[9:15]))
-        inputs.update(PitchSetpoint=math.degrees(obs[7]), YawSetpoint=math.degrees(obs[8]),
-                      ElapsedTime=obs[0] * 1000.0)
-        inputs.update(variables)
-        outputs = program.run(inputs)
-        for name in MS_VARIABLES:
-            if name in outputs:
-                variables[name] = outputs[name]
-        if "CommandL" not in outputs or "CommandR" not in outputs:
-            raise BadOutput("the MathScript must assign both CommandL and CommandR")
-        return outputs["CommandL"], outputs["CommandR"]
+        inputs = _node_inputs(obs, ts)
+        inputs.update(fixed)
+        inputs.update(state)
+        try:
+            out = fast(*(inputs[name] for name in input_names))
+        except MemoryError:
+            raise
+        except Exception as exc:
+            raise StepFailure(_safe_str(exc, 300)) from None
+        state.update(zip(state_names, out[2:]))
+        return out[0], out[1]
 
     return step

@@ -91,6 +91,7 @@ def _system_binds() -> list[str]:
             args += ["--ro-bind", top, top]
     # The dynamic loader's cache and the time zone, and nothing else of /etc (no passwd, no
     # hosts, no ssl keys: Python and numpy start without them, which the tests check).
+    args += ["--perms", "0755", "--dir", "/etc"]  # (bubblewrap would make it 0700)
     for f in ("/etc/ld.so.cache", "/etc/localtime"):
         args += ["--ro-bind-try", f, f]
     return args

@@ -26,7 +26,9 @@ def _setup(setup: dict) -> None:
     if setup["kind"] == "mathscript":
         # Trusted code, imported while the process can still read it; a failure here is the
         # grader's (reported as "infrastructure"), not the student's.
-        import wblab.mathscript  # noqa: F401
+        import child_adapters
+
+        child_adapters.warm_up_mathscript()
     import random
 
     random.seed(setup["seed"])  # determinism: any randomness the student uses starts from the parent's seed
@@ -69,7 +71,10 @@ def main() -> None:
         return buf
 
     def recv() -> tuple[int, int, bytes]:
-        kind, seq, length = P.parse_header(recv_exact(P.HEADER.size))
+        try:
+            kind, seq, length = P.parse_header(recv_exact(P.HEADER.size))
+        except P.ProtocolError:  # the student wrote into our request pipe
+            _exit(P.EXIT_CHANNEL_LOST)
         return kind, seq, recv_exact(length)
 
     def send(kind: int, seq: int, payload: bytes = b"") -> None:
@@ -88,8 +93,11 @@ def main() -> None:
     kind, seq, payload = recv()
     if kind != P.INIT:
         _exit(P.EXIT_CHANNEL_LOST)
-    init = json.loads(payload.decode("utf-8"))
-    root, entry, n = init["root"], init["entry"], int(init["n"])
+    try:
+        init = json.loads(payload.decode("utf-8"))
+        root, entry, n = init["root"], init["entry"], int(init["n"])
+    except (ValueError, KeyError, TypeError):
+        _exit(P.EXIT_CHANNEL_LOST)
 
     failure = None
     try:
@@ -112,7 +120,10 @@ def main() -> None:
         kind, seq, payload = recv()
         if kind != P.STEP:
             _exit(P.EXIT_CHANNEL_LOST)
-        active, obs = P.decode_step(payload, n)
+        try:
+            active, obs = P.decode_step(payload, n)
+        except P.ProtocolError:
+            _exit(P.EXIT_CHANNEL_LOST)
         results = []
         out_of_memory = False
         for i in range(n):
@@ -125,6 +136,8 @@ def main() -> None:
                 out_of_memory = True
             except adapters.BadOutput as exc:
                 results.append((P.S_BAD_OUTPUT, None, str(exc)))
+            except adapters.StepFailure as exc:
+                results.append((P.S_EXCEPTION, None, exc.message))
             except BaseException as exc:
                 try:
                     message = adapters.describe(exc, root, "update()")

@@ -1,0 +1,1 @@
+import wblab_answers_from_the_future  # noqa: F401

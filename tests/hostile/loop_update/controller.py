@@ -1,0 +1,7 @@
+class Controller:
+    def __init__(self, params, ts):
+        pass
+
+    def update(self, t, state, ref):
+        while True:
+            pass

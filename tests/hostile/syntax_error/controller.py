@@ -1,0 +1,3 @@
+class Controller
+    def update(self, t, state, ref):
+        return 1, 2
