@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 from wblab import __version__
-from wblab.cli import animate_cmd, design_cmd, linearize_cmd, params_cmd, simulate_cmd
+from wblab.cli import animate_cmd, check_cmd, design_cmd, export_cmd, grade_cmd, linearize_cmd, params_cmd, simulate_cmd
 from wblab.cli.common import STATE
 
 app = typer.Typer(
@@ -33,7 +33,7 @@ def _root(
     STATE["debug"] = debug
 
 
-for module in (params_cmd, simulate_cmd, linearize_cmd, design_cmd, animate_cmd):
+for module in (params_cmd, simulate_cmd, linearize_cmd, design_cmd, animate_cmd, export_cmd, grade_cmd, check_cmd):
     module.register(app)
 
 

@@ -1,0 +1,121 @@
+"""``wblab grade``: a class's controllers against a rubric on the reference plant, with reports."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from wblab.cli.common import console, friendly
+
+DEFAULT_RUBRIC = Path("rubrics/lab6.toml")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("grade")(grade)
+
+
+@friendly
+def grade(
+    paths: Optional[List[Path]] = typer.Argument(None, help="Submission folders or files (a folder of folders grades a class)."),
+    rubric: Path = typer.Option(DEFAULT_RUBRIC, "--rubric", "-r", help="Rubric TOML (see rubrics/README.md)."),
+    jobs: int = typer.Option(0, "--jobs", "-j", help="Submissions graded in parallel (default: the number of cores)."),
+    formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
+    outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order."),
+    report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
+    results_dir: Path = typer.Option(Path("wblab-results"), "--results-dir", help="Per-student results, written as each is known."),
+    resume: bool = typer.Option(False, "--resume", help="Skip students whose submission, rubric and wblab version are unchanged."),
+    isolation: str = typer.Option("auto", "--isolation", help="auto | bubblewrap | process (see docs/grading.md)."),
+    gradescope: bool = typer.Option(False, "--gradescope", help="Gradescope mode: read /autograder/submission, write /autograder/results/results.json."),
+    gradescope_root: Path = typer.Option(Path("/autograder"), "--gradescope-root", help="Root of Gradescope's layout (for testing)."),
+    assignment: str = typer.Option("", "--assignment", help="Assignment title for the Canvas CSV (default: the rubric name)."),
+) -> None:
+    """Grade controllers (controller.py or .m) against a rubric; print the class table."""
+    from wblab.errors import WblabError
+    from wblab.grade.classroom import grade_class
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    if isolation not in ("auto", "bubblewrap", "process"):
+        raise WblabError(f"--isolation: expected auto, bubblewrap or process, got {isolation!r}")
+    if jobs < 0:
+        raise WblabError(f"--jobs: expected a positive number, got {jobs}")
+    if not rubric.exists():
+        raise WblabError(f"--rubric: {rubric}: not found (give a rubric file, e.g. rubrics/lab6.toml)")
+    rub = load_rubric(rubric)
+    formats, outs = list(formats or []), list(outs or [])
+    if gradescope:
+        from wblab.grade.reports.gradescope import gradescope_paths
+
+        sub_dir, results_path = gradescope_paths(str(gradescope_root))
+        paths = [Path(sub_dir)]
+        formats.append("gradescope")
+        outs.append(Path(results_path))
+    if not paths:
+        raise WblabError("no submissions given (e.g. wblab grade submissions/)")
+    if len(formats) != len(outs):
+        raise WblabError(f"--format and --out pair up: got {len(formats)} --format and {len(outs)} --out")
+    from wblab.grade.reports import FORMATS
+
+    for f in formats:
+        if f not in FORMATS:
+            raise WblabError(f"--format: unknown format {f!r}; expected one of {', '.join(FORMATS)}")
+    subs = discover(paths)
+    if gradescope:
+        from dataclasses import replace
+
+        # Gradescope hands over one student's files: grade the first submission found there.
+        subs = [replace(subs[0], id="submission")]
+    c = console()
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=c, transient=True) as bar:
+        task = bar.add_task(f"grading on {rub.name}", total=len(subs))
+
+        def on_result(result, done, total):
+            bar.update(task, completed=done, description=f"graded {result.id}")
+
+        run, trajs = grade_class(subs, rub, jobs=jobs or os.cpu_count(), results_dir=results_dir,
+                                 resume=resume, isolation=isolation,
+                                 keep_trajectories=report_dir is not None, on_result=on_result)
+    from wblab.grade.reports import write_report
+
+    for fmt, out in zip(formats, outs):
+        kwargs = {"assignment": assignment or rub.name} if fmt == "canvas" else {}
+        write_report(fmt, run, out, **kwargs)
+    if report_dir is not None:
+        from wblab.grade.reports.student_report import write_student_report
+
+        for s in run.students:
+            write_student_report(report_dir, s, trajs.get(s.id, {}))
+    _class_table(c, run)
+    for fmt, out in zip(formats, outs):
+        c.print(f"wrote {fmt}: {out}")
+    if report_dir is not None:
+        c.print(f"wrote per-student reports: {report_dir}/")
+    c.print(f"results: {results_dir}/summary.json")
+
+
+def _class_table(c, run) -> None:
+    from rich.table import Table
+
+    isolations = sorted({s.isolation for s in run.students if s.isolation})
+    t = Table(title=f"{run.rubric_name} — {len(run.students)} submissions"
+                    + (f" (isolation: {', '.join(isolations)})" if isolations else ""))
+    t.add_column("student")
+    t.add_column("score", justify="right")
+    t.add_column("verdict")
+    t.add_column("failed checks / message")
+    for s in run.students:
+        failed = [ch.name for ch in s.checks if not ch.passed]
+        if s.verdict != "ok":
+            note = s.message.split("; ")[0]
+        else:
+            note = ", ".join(failed) or "—"
+        style = "green" if s.verdict == "ok" and not failed else "yellow" if s.verdict == "ok" else "red"
+        t.add_row(s.id, f"{s.score:.1f}/{s.max_score:g}", f"[{style}]{s.verdict}[/]",
+                  note if len(note) <= 90 else note[:87] + "...")
+    c.print(t)

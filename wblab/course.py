@@ -1,0 +1,170 @@
+"""The course material's own checks (``wblab check``): every rubric parses, every reference
+solution scores full marks on its rubric, and every number a lab page quotes still holds.
+
+Each lab folder has a ``lab.toml``::
+
+    lab = 6
+    rubric = "../../rubrics/lab6.toml"     # relative to this file
+    solution = "controller.py"             # the instructor's solution, graded like a student's
+    page = "../lab6.md"
+    [numbers]                              # what the page quotes; recomputed by QUANTITIES
+    F_e = 5.223                            # a bare number: within 0.05 % (4 significant digits)
+    "slc.kp_theta" = { value = 10.88, tol = 0.005 }
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from wblab.errors import WblabError
+from wblab.params import Params, read_toml
+
+DEFAULT_REL_TOL = 5e-4
+
+
+def _design(kind: str):
+    from wblab.design.presets import PD_DEFAULTS, slc_design
+
+    def get(p: Params, key: str) -> float:
+        slc = slc_design(p)
+        if kind == "slc":
+            from wblab.design.report import slc_entries
+
+            return slc_entries(slc)[key]
+        if kind == "pd":
+            from wblab.design.loops import pd_from_wn, wn_for_rise_time
+            from wblab.design.report import loop_entries
+
+            wn = wn_for_rise_time(PD_DEFAULTS["tr"], PD_DEFAULTS["zeta"])
+            return loop_entries(pd_from_wn("pitch", p.b_theta, wn, PD_DEFAULTS["zeta"]))[key]
+        from wblab.design.pid import design_pid
+        from wblab.design.report import pid_entries
+
+        return pid_entries(design_pid(slc))[key]
+
+    return get
+
+
+def quantity(name: str, p: Params) -> float:
+    """The value of a named course quantity: a derived parameter (``F_e``, ``b_theta``, …) or a
+    default design's entry (``slc.kp_theta``, ``pd.tr_theta``, ``pid.ki_psi``, …)."""
+    derived = p.derived()
+    if name in derived:
+        return float(derived[name])
+    if name in p.values():
+        return float(p.values()[name])
+    if name == "tr_unit_0707":  # the exact 10–90 % rise time of ω_n = 1, ζ = 0.707
+        from wblab.metrics import second_order_predictions
+
+        return second_order_predictions(1.0, 0.707)["rise_time"]
+    kind, _, key = name.partition(".")
+    if kind in ("pd", "slc", "pid") and key:
+        try:
+            v = _design(kind)(p, key)
+        except KeyError:
+            raise WblabError(f"unknown quantity {name!r}") from None
+        if isinstance(v, (int, float)):
+            return float(v)
+    raise WblabError(f"unknown quantity {name!r} (known: {', '.join(derived)}, the Appendix A "
+                     "names, tr_unit_0707, and pd.*, slc.*, pid.* design entries)")
+
+
+@dataclass
+class CheckReport:
+    """What ``wblab check`` found: passed lines and problems, each one readable line."""
+
+    passed: list[str] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def check_rubrics(folder: Path, report: CheckReport) -> None:
+    from wblab.grade.rubric import load_rubric
+
+    files = sorted(folder.glob("*.toml"))
+    if not files:
+        report.problems.append(f"{folder}: no rubrics (*.toml) found")
+    for f in files:
+        try:
+            r = load_rubric(f)
+            report.passed.append(f"{f}: parses ({len(r.scenarios)} scenarios, {len(r.checks)} checks, "
+                                 f"{r.max_score:g} points)")
+        except WblabError as exc:
+            report.problems.append(str(exc))
+
+
+def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> None:
+    from wblab.grade.engine import grade_submission
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    try:
+        meta = read_toml(lab_file, "lab file")
+    except WblabError as exc:
+        report.problems.append(str(exc))
+        return
+    unknown = sorted(set(meta) - {"lab", "rubric", "solution", "page", "numbers"})
+    if unknown:
+        report.problems.append(f"{lab_file}: unknown key '{unknown[0]}'")
+        return
+    base = lab_file.parent
+    p = Params()
+    for name, spec in (meta.get("numbers") or {}).items():
+        value, tol = (spec.get("value"), spec.get("tol")) if isinstance(spec, dict) else (spec, None)
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            report.problems.append(f"{lab_file}: numbers.{name}: expected a number, got {value!r}")
+            continue
+        try:
+            got = quantity(name, p)
+        except WblabError as exc:
+            report.problems.append(f"{lab_file}: numbers.{name}: {exc}")
+            continue
+        tol = tol if tol is not None else DEFAULT_REL_TOL * max(abs(value), 1e-12)
+        line = f"{lab_file}: {name} = {value:g} (wblab computes {got:.6g})"
+        (report.passed if math.isclose(got, value, abs_tol=tol) else report.problems).append(
+            line if math.isclose(got, value, abs_tol=tol) else line + f", off by more than {tol:g}")
+    if "rubric" in meta or "solution" in meta:
+        if not ("rubric" in meta and "solution" in meta):
+            report.problems.append(f"{lab_file}: give both 'rubric' and 'solution', or neither")
+            return
+        try:
+            rubric = load_rubric(Path(os.path.normpath(base / meta["rubric"])))
+            (sub,) = discover([base / meta["solution"]])
+        except (WblabError, ValueError) as exc:
+            report.problems.append(f"{lab_file}: {exc}")
+            return
+        result, _ = grade_submission(sub, rubric, isolation=isolation)
+        line = f"{lab_file}: reference solution scores {result.score:g}/{result.max_score:g} on {rubric.path}"
+        if result.verdict == "ok" and result.score >= result.max_score - 1e-9:
+            report.passed.append(line)
+        else:
+            failed = "; ".join(f"{c.name}: {c.message}" for c in result.checks if not c.passed)
+            report.problems.append(f"{line} ({result.verdict}: {failed or result.message})")
+    page = meta.get("page")
+    if page and not (base / page).is_file():
+        report.problems.append(f"{lab_file}: page {page} not found")
+
+
+def check_course(labs: Path | None, rubrics: Path | None, isolation: str = "auto") -> CheckReport:
+    """Check the rubrics folder and every ``lab.toml`` under the labs folder."""
+    report = CheckReport()
+    if rubrics is not None:
+        if not rubrics.is_dir():
+            raise WblabError(f"{rubrics}: no such folder of rubrics")
+        check_rubrics(rubrics, report)
+    if labs is not None:
+        if not labs.is_dir():
+            raise WblabError(f"{labs}: no such labs folder")
+        files = sorted(labs.glob("*/lab.toml"))
+        if not files:
+            report.problems.append(f"{labs}: no */lab.toml found")
+        for f in files:
+            check_lab(f, report, isolation)
+    return report

@@ -1,0 +1,195 @@
+"""Grading one submission: the rubric's scenarios flown on the reference plant in this (trusted)
+process, in lock-step, while the student's controller answers from its sandboxed child process.
+
+Nothing that comes back from the child is trusted beyond "two floats per scenario": the plant,
+the noise, the metrics and the scores all live here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from wblab.dynamics import State
+from wblab.grade.checks import score_check
+from wblab.grade.results import StudentResult
+from wblab.grade.rubric import Rubric, Scenario
+from wblab.grade.submissions import Submission
+from wblab.imu import body_rates, specific_force
+from wblab.plant import Plant, clip_pwm
+from wblab.trajectory import Trajectory
+
+
+def scenario_seed(rubric_seed: int, student_id: str, scenario: str) -> int:
+    """Noise seed from the rubric and the student id only (never from the child, never from
+    the order of grading), so a rerun or another ``--jobs`` gives the same numbers."""
+    h = hashlib.sha256(f"{rubric_seed}\0{student_id}\0{scenario}".encode()).digest()
+    return int.from_bytes(h[:8], "little")
+
+
+@dataclass
+class _Flight:
+    """One scenario being flown."""
+
+    scen: Scenario
+    plant: Plant
+    rng: np.random.Generator
+    n: int
+    x: State
+    t: np.ndarray
+    xs: np.ndarray
+    cmds: np.ndarray
+    refs: np.ndarray
+    k: int = 0
+    forces: tuple[float, float] = (0.0, 0.0)
+    ended: str | None = None
+    kind: str | None = None  # verdict kind of what ended it
+    nonfinite: bool = False
+
+    @property
+    def active(self) -> bool:
+        return self.ended is None and self.k < self.n
+
+    def observation(self) -> list[float]:
+        s = self.scen
+        t = float(self.t[self.k])
+        x = self.x
+        noise_a, noise_r = s.noise_angle, s.noise_rate
+        if noise_a or noise_r:
+            e = self.rng.standard_normal(6)
+            seen = [x[i] + (noise_a if i < 3 else noise_r) * e[i] for i in range(6)]
+        else:
+            seen = list(x)
+        qdd = self.plant.derivative(x, *self.forces)[3:]
+        gyro = body_rates(x)
+        sg = s.plant.sigma_gyro
+        if sg:
+            gyro = tuple(g + sg * v for g, v in zip(gyro, self.rng.standard_normal(3)))
+        accel = specific_force(s.plant, x, qdd)
+        return [t, *seen, s.theta_ref(t), s.psi_ref(t), *gyro, *accel]
+
+    def apply(self, out, ts: float) -> None:
+        k = self.k
+        u_l, u_r = out
+        t = float(self.t[k])
+        if not (math.isfinite(u_l) and math.isfinite(u_r)):
+            self.ended = f"update() returned a non-finite PWM ({u_l}, {u_r}) at t = {t:.2f} s"
+            self.kind, self.nonfinite = "bad_output", True
+            return
+        self.xs[k] = self.x
+        self.cmds[k] = (u_l, u_r)
+        self.refs[k] = (self.scen.theta_ref(t), self.scen.psi_ref(t))
+        self.k = k + 1
+        if self.k < self.n:
+            self.forces = self.plant.forces(u_l, u_r)
+            x = self.plant.advance_forces(self.x, *self.forces, ts)
+            if not math.isfinite(sum(x)):
+                self.ended = f"the whirlybird's state diverged after t = {t:.2f} s"
+                self.kind = "diverged"
+            self.x = x
+
+    def trajectory(self) -> Trajectory:
+        k = self.k
+        u = np.vectorize(clip_pwm)(self.cmds[:k]) if k else self.cmds[:0]
+        return Trajectory(t=self.t[:k], x=self.xs[:k], u=u, ref=self.refs[:k], u_cmd=self.cmds[:k],
+                          meta={"scenario": self.scen.name, "model": self.scen.model})
+
+
+def _flight(scen: Scenario, seed: int) -> _Flight:
+    n = int(round(scen.duration / scen.ts)) + 1
+    return _Flight(scen, Plant(scen.plant, scen.model, scen.substeps), np.random.default_rng(seed),
+                   n, tuple(scen.x0), np.arange(n) * scen.ts, np.zeros((n, 6)), np.zeros((n, 2)),
+                   np.zeros((n, 2)))
+
+
+def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: float, isolation: str,
+               limits, options: dict, info: dict) -> None:
+    """Fly scenarios sharing one loop period in lock-step over one sandboxed child."""
+    from wblab.grade.sandbox.session import SandboxSession, SubmissionFailed
+
+    params = rubric.controller_params.values()
+    try:
+        with SandboxSession(sub.path, kind=sub.kind, controller_params=params, ts=ts,
+                            n_scenarios=len(flights), limits=limits, isolation=isolation,
+                            options=options) as session:
+            info["isolation"] = session.isolation
+            try:
+                session.start()
+                while any(f.active for f in flights):
+                    active = [f.active for f in flights]
+                    obs = [f.observation() if a else [0.0] * 15 for f, a in zip(flights, active)]
+                    outs = session.step(obs, active)
+                    for i, (f, a) in enumerate(zip(flights, active)):
+                        if not a:
+                            continue
+                        if outs[i] is None:
+                            v = session.failures.get(i)
+                            f.ended = v.message if v else "the controller gave no command"
+                            f.kind = v.kind if v else "bad_output"
+                        else:
+                            f.apply(outs[i], ts)
+            except SubmissionFailed as exc:
+                for f in flights:
+                    if f.active:
+                        f.ended, f.kind = exc.verdict.message, exc.verdict.kind
+                info.setdefault("failure", exc.verdict)
+            finally:
+                info["stdout"] = info.get("stdout", "") + session.stdout
+                info["stderr"] = info.get("stderr", "") + session.stderr
+    except SubmissionFailed as exc:  # refused before it ran (unreadable or oversized submission)
+        for f in flights:
+            if f.active:
+                f.ended, f.kind = exc.verdict.message, exc.verdict.kind
+        info.setdefault("failure", exc.verdict)
+
+
+def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto",
+                     limits=None) -> tuple[StudentResult, dict[str, Trajectory]]:
+    """Fly every scenario for one submission and score every check.
+
+    Returns the student's result and the trajectories flown (for ``--report-dir`` pictures).
+    """
+    from wblab.grade.sandbox.session import Limits
+
+    t0 = time.monotonic()
+    if sub.problem:
+        result = StudentResult(sub.id, 0.0, rubric.max_score, "no_submission", sub.problem,
+                               [score_check(c, rubric.scenario(c.scenario), None, sub.problem)
+                                for c in rubric.checks], kind=sub.kind or "", submission_hash=sub.hash)
+        return result, {}
+    if rubric.kind != "any" and sub.kind != rubric.kind:
+        msg = f"this rubric grades {rubric.kind} controllers; the submission is {sub.kind}"
+        result = StudentResult(sub.id, 0.0, rubric.max_score, "no_submission", msg,
+                               [score_check(c, rubric.scenario(c.scenario), None, msg)
+                                for c in rubric.checks], kind=sub.kind, submission_hash=sub.hash)
+        return result, {}
+    if limits is None:
+        defaults = Limits()
+        limits = Limits(**{k: type(getattr(defaults, k))(v) for k, v in rubric.limits.items()})
+    flights = {s.name: _flight(s, scenario_seed(rubric.seed, sub.id, s.name)) for s in rubric.scenarios}
+    info: dict = {}
+    options = {"gains": list(sub.gains)} if sub.gains is not None else {}
+    for ts in sorted({s.ts for s in rubric.scenarios}):
+        group = [f for f in flights.values() if f.scen.ts == ts]
+        _fly_group(sub, rubric, group, ts, isolation, limits, options, info)
+    trajs = {name: f.trajectory() for name, f in flights.items()}
+    checks = [score_check(c, flights[c.scenario].scen, trajs[c.scenario],
+                          flights[c.scenario].ended, flights[c.scenario].nonfinite)
+              for c in rubric.checks]
+    failed = [f for f in flights.values() if f.ended]
+    if failed:
+        verdict = failed[0].kind or "exception"
+        message = "; ".join(f"{f.scen.name}: {f.ended}" for f in failed)
+    else:
+        verdict, message = "ok", "ran to the end of every scenario"
+    result = StudentResult(
+        id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
+        verdict=verdict, message=message, checks=checks, kind=sub.kind,
+        isolation=info.get("isolation", ""), execution_time=round(time.monotonic() - t0, 3),
+        stdout=info.get("stdout", ""), stderr=info.get("stderr", ""), submission_hash=sub.hash,
+    )
+    return result, trajs

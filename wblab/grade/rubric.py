@@ -1,0 +1,359 @@
+"""Rubrics (``rubrics/*.toml``): the lab, its scenarios and its checks, validated so that a typo in a
+rubric is a one-line error naming the file and key, never a silently different grade.
+
+Schema (units at the edge: degrees, seconds, percent, newtons)::
+
+    [rubric]
+    name = "Lab 6: successive loop closure"   # required
+    lab = 6                                   # required, 1–7
+    points = 100                              # optional; if given, must equal the checks' sum
+    kind = "any"                              # python | mathscript | any: what submissions it takes
+    seed = 6                                  # noise seeds derive from this and the student id
+    ts = 0.01                                 # default loop period (s)
+    controller_params = "p.toml"              # optional: what controllers are told (default Appendix A)
+
+    [limits]                                  # optional sandbox limits (see Limits)
+    wall_per_scenario = 30.0
+
+    [[scenario]]
+    name = "pitch step"                       # required, unique
+    duration = 15.0                           # required (s)
+    theta_ref = "step:30@1"                   # reference syntax of ``wblab simulate`` (degrees)
+    psi_ref = "0"
+    x0 = [0, 0, 0, 0, 0, 0]                   # degrees and degrees/s
+    ts = 0.01                                 # optional, else [rubric].ts
+    model = "full"                            # full | simplified
+    plant_params = "moe.toml"                 # optional: the plant differs from the nominal one
+    mismatch = { km = 0.9 }                   # optional: factors on the plant's parameters
+    noise = { angle_deg = 0.05, rate_deg_s = 0.5 }   # optional sensor noise σ
+    substeps = 1
+
+    [[check]]
+    name = "pitch rise time"                  # required, unique within its scenario
+    scenario = "pitch step"                   # required
+    metric = "rise_time"                      # see METRICS
+    signal = "theta"                          # theta | psi | phi (angle metrics)
+    edge = 0                                  # optional: which reference edge (default: every one, worst)
+    max = 1.0                                 # the bound: max for "≤" metrics, min for "≥" ones
+    points = 10
+    partial = 0.5                             # optional: credit falls linearly to 0 at 50 % past the bound
+    visibility = "visible"                    # visible | hidden | after_due_date | after_published
+    window = [10, 15]                         # optional time window (s) for hold/RMS/force metrics
+    at = 0.0                                  # equilibrium_force at one instant instead of a window
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from wblab.errors import WblabError
+from wblab.grade.results import VISIBILITIES
+from wblab.params import APPENDIX_A, Params, load_params, read_toml
+from wblab.signals import Signal, parse_signal
+
+# metric → (bound key, unit, what it is measured on, phrase)
+METRICS: dict[str, tuple[str | None, str, str, str]] = {
+    "rise_time": ("max", "s", "step", "rise time"),
+    "overshoot": ("max", "%", "step", "overshoot"),
+    "damping": ("min", "", "step", "damping ratio from overshoot"),
+    "settling_time": ("max", "s", "step", "settling time"),
+    "steady_state_error": ("max", "°", "step", "steady-state error"),
+    "tracking_rms": ("max", "°", "angle", "tracking RMS error"),
+    "angle_bound": ("max", "°", "angle", "largest |angle|"),
+    "equilibrium_force": ("max", "N", "force", "|F − F_e(θ)|"),
+    "pwm_limits": (None, "PWM", "pwm", "PWM commands outside [0, 100]"),
+    "saturation_fraction": ("max", "", "pwm", "fraction of time saturated"),
+    "finite": (None, "", "pwm", "commands finite"),
+}
+SIGNALS = ("theta", "psi", "phi")
+KINDS = ("python", "mathscript", "any")
+_RUBRIC_KEYS = {"name", "lab", "points", "kind", "seed", "ts", "controller_params", "description"}
+_SCENARIO_KEYS = {"name", "duration", "theta_ref", "psi_ref", "x0", "ts", "model", "plant_params",
+                  "mismatch", "noise", "substeps", "description"}
+_CHECK_KEYS = {"name", "scenario", "metric", "signal", "edge", "max", "min", "points", "partial",
+               "visibility", "window", "at", "description"}
+_LIMIT_KEYS = {"wall_per_scenario", "wall_total", "wall_start", "cpu_seconds", "memory_bytes",
+               "file_size_bytes", "open_files", "processes", "output_bytes"}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One flight the rubric makes every submission fly (SI units inside)."""
+
+    name: str
+    duration: float
+    theta_ref: Signal
+    psi_ref: Signal
+    x0: tuple[float, ...]
+    ts: float
+    model: str
+    plant: Params
+    noise_angle: float
+    noise_rate: float
+    substeps: int
+
+    def reference(self, signal: str) -> Signal | None:
+        return {"theta": self.theta_ref, "psi": self.psi_ref}.get(signal)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One scored check of one scenario."""
+
+    name: str
+    scenario: str
+    metric: str
+    signal: str
+    points: float
+    bound: float | None
+    edge: int | None = None
+    partial: float | None = None
+    visibility: str = "visible"
+    window: tuple[float, float] | None = None
+    at: float | None = None
+
+    @property
+    def comparison(self) -> str:
+        """"max" (measured ≤ bound), "min" (measured ≥ bound) or "none"."""
+        return METRICS[self.metric][0] or "none"
+
+
+@dataclass(frozen=True)
+class Rubric:
+    """A validated rubric."""
+
+    name: str
+    lab: int
+    path: str
+    hash: str
+    kind: str
+    seed: int
+    controller_params: Params
+    scenarios: tuple[Scenario, ...]
+    checks: tuple[Check, ...]
+    limits: dict = field(default_factory=dict)
+
+    @property
+    def max_score(self) -> float:
+        return float(sum(c.points for c in self.checks))
+
+    def scenario(self, name: str) -> Scenario:
+        return next(s for s in self.scenarios if s.name == name)
+
+
+class _Where:
+    """Builds 'file: key: message' lines."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def err(self, key: str, msg: str) -> WblabError:
+        return WblabError(f"{self.path}: {key}: {msg}")
+
+
+def _number(w: _Where, key: str, v: Any, *, positive: bool = False, min_value: float | None = None) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise w.err(key, f"expected a finite number, got {v!r}")
+    if positive and not v > 0:
+        raise w.err(key, f"expected a positive number, got {v!r}")
+    if min_value is not None and v < min_value:
+        raise w.err(key, f"expected a number ≥ {min_value:g}, got {v!r}")
+    return float(v)
+
+
+def _string(w: _Where, key: str, v: Any, choices: tuple[str, ...] | None = None) -> str:
+    if not isinstance(v, str) or not v.strip():
+        raise w.err(key, f"expected a non-empty string, got {v!r}")
+    if choices and v not in choices:
+        raise w.err(key, f"expected one of {', '.join(choices)}, got {v!r}")
+    return v
+
+
+def _table(w: _Where, key: str, v: Any) -> dict:
+    if not isinstance(v, dict):
+        raise w.err(key, f"expected a table, got {type(v).__name__}")
+    return v
+
+
+def _no_unknown(w: _Where, key: str, table: dict, allowed: set[str]) -> None:
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise w.err(f"{key}.{extra[0]}" if key else extra[0],
+                    f"unknown key; expected one of {', '.join(sorted(allowed))}")
+
+
+def _params_file(w: _Where, key: str, v: Any) -> Params:
+    rel = _string(w, key, v)
+    target = (w.path.parent / rel).resolve()
+    try:
+        return load_params(target)
+    except WblabError as exc:
+        raise w.err(key, str(exc)) from None
+
+
+def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float) -> Scenario:
+    key = f"scenario[{i}]"
+    t = _table(w, key, t)
+    _no_unknown(w, key, t, _SCENARIO_KEYS)
+    for req in ("name", "duration"):
+        if req not in t:
+            raise w.err(f"{key}.{req}", "required key missing")
+    name = _string(w, f"{key}.name", t["name"])
+    duration = _number(w, f"{key}.duration", t["duration"], positive=True)
+    refs = {}
+    for r in ("theta_ref", "psi_ref"):
+        try:
+            refs[r] = parse_signal(str(t.get(r, "0")), f"{w.path}: {key}.{r}")
+        except WblabError as exc:
+            raise WblabError(str(exc).split(". Reference syntax")[0]) from None
+    x0 = t.get("x0", [0, 0, 0, 0, 0, 0])
+    if not isinstance(x0, list) or len(x0) != 6:
+        raise w.err(f"{key}.x0", "expected six numbers (φ, θ, ψ in °, φ̇, θ̇, ψ̇ in °/s)")
+    x0r = tuple(math.radians(_number(w, f"{key}.x0", v)) for v in x0)
+    ts = _number(w, f"{key}.ts", t.get("ts", default_ts), positive=True)
+    if ts > duration:
+        raise w.err(f"{key}.ts", f"loop period {ts:g} s is longer than the duration {duration:g} s")
+    model = _string(w, f"{key}.model", t.get("model", "full"), ("full", "simplified"))
+    plant = _params_file(w, f"{key}.plant_params", t["plant_params"]) if "plant_params" in t else nominal
+    if "mismatch" in t:
+        mm = _table(w, f"{key}.mismatch", t["mismatch"])
+        factors = {}
+        for k, v in mm.items():
+            if k not in APPENDIX_A:
+                raise w.err(f"{key}.mismatch.{k}", f"unknown parameter; expected one of {', '.join(APPENDIX_A)}")
+            factors[k] = getattr(plant, k) * _number(w, f"{key}.mismatch.{k}", v, positive=True)
+        try:
+            plant = plant.with_overrides(**factors)
+        except WblabError as exc:
+            raise w.err(f"{key}.mismatch", str(exc)) from None
+    noise = _table(w, f"{key}.noise", t.get("noise", {}))
+    _no_unknown(w, f"{key}.noise", noise, {"angle_deg", "rate_deg_s"})
+    n_ang = math.radians(_number(w, f"{key}.noise.angle_deg", noise.get("angle_deg", 0.0), min_value=0))
+    n_rate = math.radians(_number(w, f"{key}.noise.rate_deg_s", noise.get("rate_deg_s", 0.0), min_value=0))
+    sub = t.get("substeps", 1)
+    if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
+        raise w.err(f"{key}.substeps", f"expected a positive integer, got {sub!r}")
+    return Scenario(name, duration, refs["theta_ref"], refs["psi_ref"], x0r, ts, model, plant,
+                    n_ang, n_rate, sub)
+
+
+def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
+    key = f"check[{i}]"
+    t = _table(w, key, t)
+    _no_unknown(w, key, t, _CHECK_KEYS)
+    for req in ("name", "scenario", "metric", "points"):
+        if req not in t:
+            raise w.err(f"{key}.{req}", "required key missing")
+    name = _string(w, f"{key}.name", t["name"])
+    scen = _string(w, f"{key}.scenario", t["scenario"])
+    if scen not in scenarios:
+        raise w.err(f"{key}.scenario", f"no scenario named {scen!r} (have: {', '.join(scenarios)})")
+    metric = _string(w, f"{key}.metric", t["metric"], tuple(METRICS))
+    bound_key, _, on, _ = METRICS[metric]
+    signal = t.get("signal", "theta" if on in ("step", "angle") else "pwm")
+    if on in ("step", "angle"):
+        signal = _string(w, f"{key}.signal", signal, SIGNALS if on == "angle" else ("theta", "psi"))
+    points = _number(w, f"{key}.points", t["points"], min_value=0)
+    other = {"max": "min", "min": "max"}.get(bound_key or "", None)
+    if other and other in t:
+        raise w.err(f"{key}.{other}", f"metric {metric} takes '{bound_key}', not '{other}'")
+    bound = None
+    if bound_key:
+        if bound_key not in t:
+            raise w.err(f"{key}.{bound_key}", f"metric {metric} needs its bound '{bound_key}'")
+        bound = _number(w, f"{key}.{bound_key}", t[bound_key], min_value=0)
+    elif "max" in t or "min" in t:
+        raise w.err(key, f"metric {metric} takes no bound")
+    edge = t.get("edge")
+    sc = scenarios[scen]
+    if on == "step":
+        edges = sc.reference(signal).edges(sc.duration)
+        if not edges:
+            raise w.err(f"{key}.metric", f"{metric} needs a step or square-wave {signal}_ref in "
+                                         f"scenario {scen!r}")
+        if edge is not None and (isinstance(edge, bool) or not isinstance(edge, int)
+                                 or not 0 <= edge < len(edges)):
+            raise w.err(f"{key}.edge", f"expected an edge index in 0..{len(edges) - 1}, got {edge!r}")
+    elif edge is not None:
+        raise w.err(f"{key}.edge", f"metric {metric} is not measured on a step")
+    partial = t.get("partial")
+    if partial is not None:
+        partial = _number(w, f"{key}.partial", partial, positive=True)
+        if bound_key is None:
+            raise w.err(f"{key}.partial", f"metric {metric} is pass/fail")
+    vis = _string(w, f"{key}.visibility", t.get("visibility", "visible"), VISIBILITIES)
+    window = t.get("window")
+    if window is not None:
+        if not isinstance(window, list) or len(window) != 2:
+            raise w.err(f"{key}.window", "expected [start, end] in seconds")
+        a, b = (_number(w, f"{key}.window", v, min_value=0) for v in window)
+        if not a < b <= sc.duration:
+            raise w.err(f"{key}.window", f"expected start < end ≤ {sc.duration:g} s, got [{a:g}, {b:g}]")
+        window = (a, b)
+    at = t.get("at")
+    if at is not None:
+        if metric != "equilibrium_force":
+            raise w.err(f"{key}.at", "only equilibrium_force is measured at one instant")
+        at = _number(w, f"{key}.at", at, min_value=0)
+        if at > sc.duration:
+            raise w.err(f"{key}.at", f"expected a time within the {sc.duration:g} s scenario")
+    return Check(name, scen, metric, signal, points, bound, edge, partial, vis, window, at)
+
+
+def load_rubric(path: Path | str) -> Rubric:
+    """Read and validate a rubric; every problem is one line naming the file and the key."""
+    path = Path(path)
+    data = read_toml(path, "rubric")
+    w = _Where(path)
+    _no_unknown(w, "", data, {"rubric", "scenario", "check", "limits"})
+    head = _table(w, "rubric", data.get("rubric", None) if "rubric" in data else None) if "rubric" in data else None
+    if head is None:
+        raise w.err("rubric", "missing [rubric] table (name, lab)")
+    _no_unknown(w, "rubric", head, _RUBRIC_KEYS)
+    for req in ("name", "lab"):
+        if req not in head:
+            raise w.err(f"rubric.{req}", "required key missing")
+    name = _string(w, "rubric.name", head["name"])
+    lab = head["lab"]
+    if isinstance(lab, bool) or not isinstance(lab, int) or not 1 <= lab <= 7:
+        raise w.err("rubric.lab", f"expected a lab number 1–7, got {lab!r}")
+    kind = _string(w, "rubric.kind", head.get("kind", "any"), KINDS)
+    seed = head.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise w.err("rubric.seed", f"expected an integer, got {seed!r}")
+    ts = _number(w, "rubric.ts", head.get("ts", 0.01), positive=True)
+    nominal = (_params_file(w, "rubric.controller_params", head["controller_params"])
+               if "controller_params" in head else Params())
+    scen_list = data.get("scenario", [])
+    if not isinstance(scen_list, list) or not scen_list:
+        raise w.err("scenario", "expected at least one [[scenario]]")
+    scenarios: dict[str, Scenario] = {}
+    for i, t in enumerate(scen_list):
+        s = _scenario(w, i, t, nominal, ts)
+        if s.name in scenarios:
+            raise w.err(f"scenario[{i}].name", f"duplicate scenario name {s.name!r}")
+        scenarios[s.name] = s
+    check_list = data.get("check", [])
+    if not isinstance(check_list, list) or not check_list:
+        raise w.err("check", "expected at least one [[check]]")
+    checks, seen = [], set()
+    for i, t in enumerate(check_list):
+        c = _check(w, i, t, scenarios)
+        if (c.scenario, c.name) in seen:
+            raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
+        seen.add((c.scenario, c.name))
+        checks.append(c)
+    total = sum(c.points for c in checks)
+    if "points" in head and abs(_number(w, "rubric.points", head["points"]) - total) > 1e-9:
+        raise w.err("rubric.points", f"is {head['points']} but the checks' points add up to {total:g}")
+    limits = _table(w, "limits", data.get("limits", {}))
+    _no_unknown(w, "limits", limits, _LIMIT_KEYS)
+    for k, v in limits.items():
+        _number(w, f"limits.{k}", v, positive=True)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    return Rubric(name, lab, str(path), digest, kind, seed, nominal, tuple(scenarios.values()),
+                  tuple(checks), dict(limits))
