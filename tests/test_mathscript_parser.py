@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from wblab.errors import WblabError
-from wblab.mathscript import MathScriptError, compile_mathscript, interface
+from wblab.mathscript import MathScriptError, compile_mathscript, interface, runtime
 from wblab.mathscript.builtins import BUILTINS
 
 
@@ -268,6 +268,7 @@ def test_the_builtin_whitelist():
     assert sorted(BUILTINS) == sorted(
         "sin cos tan asin acos atan atan2 sinh cosh tanh abs sqrt exp log log10 min max sign "
         "floor ceil round fix mod rem hypot".split())
+    assert set(runtime.FUNCTIONS) == set(BUILTINS)  # each has its implementation
 
 
 # --- random text ---------------------------------------------------------------------------------

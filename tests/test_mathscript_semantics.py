@@ -344,3 +344,19 @@ def test_random_conditions_match_the_reference(rnd, values, depth):
     env = dict(zip(NAMES, values))
     text = f"if {to_text(tree)}\n  y = 1;\nelse\n  y = 0;\nend\n"
     _check(text, env, lambda: 1.0 if condition(tree, env) else 0.0)
+
+
+def test_the_example_controller_flies_its_gains():
+    # examples.PID_CONTROLLER is the benchmark's workload and a student's model: its docstring
+    # says its gains fly it. Through the WBRT loop emulation on the plant: 10° pitch, 20° yaw.
+    from wblab.mathscript.examples import PID_CONTROLLER, PID_GAINS
+    from wblab.mathscript.wbrt import MathScriptController
+    from wblab.params import Params
+    from wblab.signals import parse_signal
+    from wblab.sim import simulate
+
+    gains = [PID_GAINS[f"Gain{k}"] for k in range(1, 10)]
+    flight = simulate(MathScriptController(PID_CONTROLLER, 0.01, gains), Params(), duration=30,
+                      theta_ref=parse_signal("step:10@1"), psi_ref=parse_signal("step:20@5"))
+    final = [math.degrees(v) for v in flight.x[-1]]
+    assert abs(final[1] - 10) < 0.05 and abs(final[2] - 20) < 0.1 and abs(final[0]) < 0.05

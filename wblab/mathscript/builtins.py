@@ -108,10 +108,7 @@ REFUSED_FUNCTIONS: dict[str, str] = {
 
 def unknown_function_message(name: str) -> str:
     """Why ``name(...)`` is refused: not a built-in, with the list, a likely fix and a close match."""
-    message = (
-        f"{name} is not a MathScript built-in (the node calls no user functions); "
-        f"the node accepts only {BUILTIN_LIST}"
-    )
+    message = f"{name} is not a MathScript built-in; the node accepts only {BUILTIN_LIST}"
     lowered = name.lower()
     if "sat" in lowered or any(w in lowered for w in ("clip", "clamp", "limit", "bound")):
         return message + "; write the saturation with if/else or min/max"

@@ -44,6 +44,8 @@ def compile_mathscript(
     MathScriptError
         For anything outside the node's subset, with its line and column.
     """
+    if step_limit < 0:
+        raise ValueError(f"step_limit must be at least 0, not {step_limit}")
     if inputs is None:
         inputs, label = interface.INPUT_NAMES, "the node's inputs"
     else:
@@ -53,7 +55,7 @@ def compile_mathscript(
         resolution = resolve(body, inputs, filename=filename, inputs_label=label)
     except RecursionError:  # a pathological program; parse() bounds depth, this is the backstop
         raise MathScriptError("the program nests too deeply", filename=filename, line=1, column=1) from None
-    return Program(body, resolution, filename, step_limit, label)
+    return Program(body, resolution, filename, step_limit)
 
 
 class Program:
@@ -64,10 +66,9 @@ class Program:
     the program writes and reads (in order of first appearance), for diagnostics.
     """
 
-    def __init__(self, body, resolution: Resolution, filename: str, step_limit: int, label: str) -> None:
+    def __init__(self, body, resolution: Resolution, filename: str, step_limit: int) -> None:
         self._body = body
         self._resolution = resolution
-        self._label = label
         self.filename = filename
         self.step_limit = int(step_limit)
         self.assigned: tuple[str, ...] = resolution.assigned
@@ -193,8 +194,7 @@ def _helper_namespace() -> dict[str, object]:
         "_UnboundLocalError": UnboundLocalError,
         "_HelperErrors": (ArithmeticError, ValueError, TypeError),
     }
-    for builtin in BUILTINS.values():
-        names[builtin.helper] = getattr(runtime, builtin.name, None) or getattr(runtime, builtin.name + "_")
+    names.update((BUILTINS[name].helper, function) for name, function in runtime.FUNCTIONS.items())
     return names
 
 

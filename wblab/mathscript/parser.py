@@ -186,7 +186,7 @@ def _token_error(exc, seen: list) -> tuple[str, int, int]:
     if token.type == "MULOP" and previous is not None and previous.value == "*" and token.value == "*" \
             and _adjacent(previous, token):
         return "MATLAB writes power as ^, not **", previous.line, previous.column
-    if "_NL" in expected and head in ("IF", "ELSEIF", "WHILE", "FOR") and token.type not in ("EQUAL",):
+    if "_NL" in expected and head in ("IF", "ELSEIF", "WHILE", "FOR"):
         keyword = statement[0].value
         return (f"put a comma or a new line after the {keyword} {'range' if keyword == 'for' else 'condition'}"
                 f", before {_describe(token)}", line, column)

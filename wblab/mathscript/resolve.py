@@ -35,7 +35,6 @@ class Resolution:
     variables: frozenset[str]  # every name that is a variable (assigned somewhere, or an input)
     assigned: tuple[str, ...]  # names the program assigns, in order of first assignment
     used: tuple[str, ...]  # variables the program reads, in order of first read
-    first_assignment: dict[str, tuple[int, int]]
 
 
 def resolve(
@@ -53,7 +52,7 @@ def resolve(
     checker = _Checker(filename, variables, inputs_label)
     checker.block(body, loops=0, blocks=0)
     _Flow(checker, first).block(body, set(inputs), report=True)
-    return Resolution(inputs, variables, tuple(first), tuple(checker.used), first)
+    return Resolution(inputs, variables, tuple(first), tuple(checker.used))
 
 
 def _assigns_ans(stmt: n.ExprStmt, variables: Collection[str]) -> bool:

@@ -114,11 +114,6 @@ def _periodic(f):
 sin = _periodic(math.sin)
 cos = _periodic(math.cos)
 tan = _periodic(math.tan)
-atan = math.atan
-atan2 = math.atan2
-tanh = math.tanh
-hypot = math.hypot
-abs_ = abs
 
 
 def asin(x: float, site: int) -> float:
@@ -258,6 +253,15 @@ def rem(x: float, y: float) -> float:
         return NAN
     r = _whole_quotient(x, y, fix)
     return math.copysign(r, x) if x != y else r
+
+
+# The whitelist's implementations, by MATLAB name (builtins.BUILTINS says how each is called).
+FUNCTIONS = {
+    "sin": sin, "cos": cos, "tan": tan, "asin": asin, "acos": acos, "atan": math.atan,
+    "atan2": math.atan2, "sinh": sinh, "cosh": cosh, "tanh": math.tanh, "abs": abs, "sqrt": sqrt,
+    "exp": exp, "log": log, "log10": log10, "min": min_, "max": max_, "sign": sign, "floor": floor,
+    "ceil": ceil, "round": round_, "fix": fix, "mod": mod, "rem": rem, "hypot": math.hypot,
+}
 
 
 # --- for ranges --------------------------------------------------------------------------------
