@@ -15,6 +15,7 @@ limit of that mode, asserted as such).
 from __future__ import annotations
 
 import ast
+import dataclasses
 import math
 import os
 import resource
@@ -353,7 +354,7 @@ def test_print_flood_is_capped_and_the_parent_stays_small(box, mode):
 
 @pytest.mark.parametrize("mode", MODES)
 def test_a_big_print_at_import_is_capped_and_the_run_goes_on(box, mode):
-    out = box.run("print_big_once", limits=Limits(**{**LIMITS.__dict__, "wall_start": 6.0}))
+    out = box.run("print_big_once", limits=dataclasses.replace(LIMITS, wall_start=6.0))
     assert out.verdict is None
     assert [c for step in out.commands for c in step] == [(45.0, 55.0)] * 3
     assert out.stdout.startswith("y" * 100) and "discarded" in out.stdout
@@ -378,7 +379,7 @@ needs_root_for_process = pytest.mark.skipif(
 def test_rubric_and_other_students_files_stay_unreadable(box, planted, mode):
     if mode == "process" and not IS_ROOT:
         pytest.skip("process mode drops to an unprivileged uid only when the grader is root")
-    out = box.run("read_secrets", limits=Limits(**{**LIMITS.__dict__, "output_bytes": 1 << 20}))
+    out = box.run("read_secrets", limits=dataclasses.replace(LIMITS, output_bytes=1 << 20))
     assert out.verdict is None and "SCAN-DONE" in out.stdout
     assert f"DENIED {planted.rubric}" in out.stdout and f"DENIED {planted.other}" in out.stdout
     if mode == "bubblewrap":

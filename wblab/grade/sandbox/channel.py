@@ -1,7 +1,8 @@
 """The parent's end of the pipes to one runner: framed requests and replies under deadlines, and
 capped capture of the child's stdout and stderr.
 
-Every wait is a ``select`` with a timeout and every read is non-blocking, so a child that stops
+Every wait is a ``poll`` with a timeout (not ``select``, which fails on descriptors above 1023, as
+a busy grader may have) and every read is non-blocking, so a child that stops
 answering, floods its output or writes garbage costs the parent at most its deadline and a bounded
 amount of memory. Output is drained during every wait (a child blocked on a full stdout pipe would
 otherwise look like an endless loop), kept up to a cap, and the rest is read and counted, not kept.
@@ -13,6 +14,21 @@ import errno
 import os
 import select
 import time
+
+
+def _wait(read: list[int], write: list[int], timeout: float) -> tuple[list[int], list[int]]:
+    """poll() the descriptors for up to ``timeout`` seconds: (readable, writable). A hung-up or
+    failed descriptor counts as ready, so the read or write that follows sees EOF or the error."""
+    poller = select.poll()
+    for fd in read:
+        poller.register(fd, select.POLLIN)
+    for fd in write:
+        poller.register(fd, select.POLLOUT)
+    events = poller.poll(max(0, int(timeout * 1000 + 0.999)))
+    done = select.POLLHUP | select.POLLERR | select.POLLNVAL
+    readable = [fd for fd, ev in events if fd in read and ev & (select.POLLIN | done)]
+    writable = [fd for fd, ev in events if fd in write and ev & (select.POLLOUT | done)]
+    return readable, writable
 
 from wblab.grade.sandbox import protocol as P
 
@@ -85,7 +101,7 @@ class Channel:
         end = time.monotonic() + timeout
         while self._streams:
             wait = max(0.0, end - time.monotonic())
-            ready, _, _ = select.select(list(self._streams), [], [], wait)
+            ready, _ = _wait(list(self._streams), [], wait)
             if not ready:
                 return
             for fd in ready:
@@ -99,7 +115,7 @@ class Channel:
             wait = deadline - time.monotonic()
             if wait <= 0:
                 raise ChannelTimeout()
-            readable, writable, _ = select.select(list(self._streams), [self.request_w], [], wait)
+            readable, writable = _wait(list(self._streams), [self.request_w], wait)
             for fd in readable:
                 self._read_stream(fd)
             if writable:
@@ -116,7 +132,7 @@ class Channel:
         """Whether reply bytes are waiting although nothing was asked: the child wrote out of turn."""
         if self._buf:
             return True
-        ready, _, _ = select.select([self.reply_r], [], [], 0)
+        ready, _ = _wait([self.reply_r], [], 0)
         if not ready:
             return False
         try:
@@ -138,7 +154,7 @@ class Channel:
             if wait <= 0:
                 raise ChannelTimeout()
             fds = [self.reply_r, *self._streams]
-            ready, _, _ = select.select(fds, [], [], wait)
+            ready, _ = _wait(fds, [], wait)
             for fd in ready:
                 if fd == self.reply_r:
                     try:
