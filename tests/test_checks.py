@@ -1,0 +1,112 @@
+"""Scoring of single checks on synthetic trajectories with known answers."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from wblab.grade.checks import credit, score_check
+from wblab.grade.rubric import Check, Scenario
+from wblab.params import Params
+from wblab.signals import parse_signal
+from wblab.trajectory import Trajectory
+
+P = Params()
+
+
+def _scenario(theta_ref="step:10@1", duration=10.0):
+    return Scenario("s", duration, parse_signal(theta_ref), parse_signal("0"), (0.0,) * 6, 0.01,
+                    "full", P, 0.0, 0.0, 1)
+
+
+def _traj(theta, duration=10.0, u=None, phi=None):
+    t = np.arange(int(round(duration / 0.01)) + 1) * 0.01
+    x = np.zeros((len(t), 6))
+    x[:, 1] = theta(t)
+    if phi is not None:
+        x[:, 0] = phi(t)
+    ref = np.zeros((len(t), 2))
+    ref[:, 0] = np.where(t >= 1, math.radians(10), 0.0)
+    cmd = np.full((len(t), 2), P.pwm_e()) if u is None else u(t)
+    return Trajectory(t=t, x=x, u=np.clip(cmd, 0, 100), ref=ref, u_cmd=cmd)
+
+
+def _second_order(zeta=0.5, wn=4.0):
+    wd = wn * math.sqrt(1 - zeta**2)
+    phase = math.acos(zeta)
+
+    def y(t):
+        s = np.clip(t - 1.0, 0, None)
+        resp = 1 - np.exp(-zeta * wn * s) * np.sin(wd * s + phase) / math.sqrt(1 - zeta**2)
+        return math.radians(10) * np.where(t >= 1, resp, 0.0)
+
+    return y
+
+
+def _check(metric, bound=None, **kw):
+    return Check(kw.pop("name", metric), "s", metric, kw.pop("signal", "theta"), 10.0, bound, **kw)
+
+
+def test_overshoot_and_damping_against_closed_forms():
+    traj, scen = _traj(_second_order(0.5)), _scenario()
+    os_true = 100 * math.exp(-0.5 * math.pi / math.sqrt(1 - 0.25))
+    r = score_check(_check("overshoot", 20.0), scen, traj)
+    assert r.measured == pytest.approx(os_true, abs=0.05) and r.passed
+    assert r.message == f"overshoot {r.measured:.3g}% ≤ 20%"
+    z = score_check(_check("damping", 0.6), scen, traj)
+    assert z.measured == pytest.approx(0.5, abs=0.003) and not z.passed and z.score == 0
+    assert "< 0.6" in z.message
+
+
+def test_partial_credit_is_linear_past_the_bound():
+    c = _check("rise_time", 1.0, partial=0.5)
+    assert credit(c, 0.9) == (True, 1.0)
+    assert credit(c, 1.25) == (False, pytest.approx(0.5))
+    assert credit(c, 1.6) == (False, 0.0)
+    d = _check("damping", 0.8, partial=0.25)
+    assert credit(d, 0.7) == (False, pytest.approx(0.5))
+
+
+@given(st.floats(0.01, 10), st.floats(0.01, 10), st.floats(0.05, 2))
+def test_credit_is_monotone_and_bounded(bound, measured, width):
+    c = _check("settling_time", bound, partial=width)
+    ok, frac = credit(c, measured)
+    assert 0.0 <= frac <= 1.0 and ok == (measured <= bound)
+    assert credit(c, measured * 1.1)[1] <= frac + 1e-12
+
+
+def test_steady_state_error_and_tracking_rms():
+    offset = math.radians(0.5)
+    traj, scen = _traj(lambda t: np.where(t >= 1, math.radians(10) - offset, 0.0)), _scenario()
+    r = score_check(_check("steady_state_error", 1.0), scen, traj)
+    assert r.measured == pytest.approx(0.5) and r.passed
+    rms = score_check(_check("tracking_rms", 1.0, window=(2.0, 10.0)), scen, traj)
+    assert rms.measured == pytest.approx(0.5)
+
+
+def test_angle_bound_pwm_limits_saturation_and_force():
+    scen = _scenario()
+    traj = _traj(lambda t: 0 * t, phi=lambda t: np.radians(35) * np.sin(t),
+                 u=lambda t: np.column_stack([50 + 60 * (t > 5), 40 + 0 * t]))
+    a = score_check(_check("angle_bound", 30.0, signal="phi"), scen, traj)
+    assert a.measured == pytest.approx(35, abs=0.01) and not a.passed
+    p = score_check(_check("pwm_limits"), scen, traj)
+    assert p.measured == pytest.approx(10.0) and not p.passed and "up to 10 PWM" in p.message
+    s = score_check(_check("saturation_fraction", 0.6), scen, traj)
+    assert s.measured == pytest.approx(0.5, abs=0.01) and s.passed
+    level = _traj(lambda t: 0 * t)
+    f = score_check(_check("equilibrium_force", 0.01, at=0.0), scen, level)
+    assert f.measured == pytest.approx(0.0, abs=1e-9) and f.passed
+
+
+def test_not_reached_and_unflown_checks_score_zero():
+    traj, scen = _traj(lambda t: np.where(t >= 1, math.radians(5), 0.0)), _scenario()
+    r = score_check(_check("rise_time", 1.0), scen, traj)
+    assert r.measured is None and r.score == 0 and "not" in r.message
+    e = score_check(_check("overshoot", 10.0), scen, traj, ended="update() raised ValueError")
+    assert e.score == 0 and e.message.startswith("not scored")
+    fin = score_check(_check("finite"), scen, traj, ended="non-finite PWM (nan, 0)", nonfinite=True)
+    assert not fin.passed and "not finite" in fin.message
+    assert score_check(_check("finite"), scen, traj).passed
