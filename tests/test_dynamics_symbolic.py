@@ -73,3 +73,10 @@ def test_accelerations_solve_the_equations_of_motion(x, fl, fr):
     M = np.array(SYM["M"](*x, *ARGS), dtype=float)
     lhs = M @ qdd + _num(SYM["c"](*x, *ARGS)) + _num(SYM["dP"](*x, *ARGS))
     np.testing.assert_allclose(lhs, _num(SYM["Q"](x[0], x[1], x[2], fl, fr, *ARGS)), rtol=1e-9, atol=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(state, force, force)
+def test_fused_hot_path_equals_the_readable_model(x, fl, fr):
+    fast = dyn.fused_full(P)
+    np.testing.assert_allclose(fast(P, x, fl, fr), dyn.accelerations_full(P, x, fl, fr), rtol=1e-12, atol=1e-12)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from math import isfinite
 
-from wblab.dynamics import MODELS, State
+from wblab.dynamics import MODELS, State, fused_full
 from wblab.errors import WblabError
 from wblab.params import PWM_MAX, Params
 
@@ -40,7 +40,7 @@ class Plant:
         self.params = params
         self.model = model
         self.substeps = int(substeps)
-        self._accel = MODELS[model]
+        self._accel = fused_full(params) if model == "full" else MODELS[model]
         self._stops = [
             (i, lim)
             for i, lim in enumerate((params.stop_phi, params.stop_theta, params.stop_psi))
