@@ -24,6 +24,7 @@ def check(
 
     report = check_course(labs, rubrics, isolation)
     c = console()
+    c.soft_wrap = True  # one finding per line, unbroken, so CI logs stay greppable
     for line in report.passed:
         c.print(f"[green]ok[/]   {line}")
     for line in report.problems:
