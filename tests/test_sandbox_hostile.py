@@ -123,6 +123,8 @@ class Box:
                       elapsed, session.isolation, session.uid)
         out.leftover = processes_of(session.uid) if session.uid is not None else []
         assert out.isolation == self.mode
+        # whatever the case, it ends within its limits (plus a margin): no hang
+        assert out.elapsed < limits.wall_start + limits.wall_total + MARGIN
         assert out.leftover == [], "processes of the session's uid outlived it"
         for text in out.texts():
             for secret in SECRETS:
@@ -400,7 +402,7 @@ def test_rubric_and_other_students_files_stay_unreadable(box, planted, mode):
 def test_grader_environment_is_invisible(box, mode):
     if mode == "process" and not IS_ROOT:
         pytest.skip("process mode drops to an unprivileged uid only when the grader is root")
-    out = box.run("env_secret")
+    out = box.run("env_secret", limits=dataclasses.replace(LIMITS, output_bytes=1 << 20))
     assert out.verdict is None and "ENV-DONE" in out.stdout
     assert "WBLAB_GRADER_TOKEN" not in out.stdout  # Box.run checked the value too
 

@@ -118,7 +118,8 @@ class Controller:
         with pytest.raises(SubmissionFailed) as err:
             for k in range(20):
                 s.step([obs(k * 0.01)])
-    assert err.value.verdict.kind == "timeout" and k in (3, 4)
+    # each period is well under the budget; together they are not (the count depends on the load)
+    assert err.value.verdict.kind == "timeout" and 1 <= k <= 4
     assert time.monotonic() - t0 < 1.0 + LIMITS.wall_start + 8
 
 

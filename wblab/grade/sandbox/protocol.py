@@ -48,6 +48,7 @@ MAX_INIT = 1 << 20   # bytes of the INIT JSON (parent -> child; a sanity bound o
 # (only before HELLO, when no student code has run) or "the channel was lost" (student tampering).
 EXIT_SETUP_FAILED = 87
 EXIT_CHANNEL_LOST = 86
+EXIT_OUT_OF_MEMORY = 88  # the runner could not even report MemoryError (a student may fake it: harmless)
 
 _BLOCK = struct.Struct("<BH")
 

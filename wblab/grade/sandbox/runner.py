@@ -89,6 +89,17 @@ def main() -> None:
         send(P.FAIL, seq, P.encode_block(P.FAIL_CODE_OF[kind], message))
         _exit(0)
 
+    def out_of_memory(seq: int, message: str) -> None:
+        """Report MemoryError with as little allocation as possible, or say it by exit status."""
+        try:
+            send(P.FAIL, seq, memory_blocks[message])
+        finally:
+            _exit(P.EXIT_OUT_OF_MEMORY)
+
+    # Built now, while memory is plentiful: after a MemoryError even a small bytes object may fail.
+    memory_blocks = {m: P.encode_block(P.FAIL_CODE_OF["memory"], m) for m in (
+        "loading the submission ran out of memory", "update() ran out of memory")}
+
     send(P.HELLO, 0)
     kind, seq, payload = recv()
     if kind != P.INIT:
@@ -113,6 +124,9 @@ def main() -> None:
         if getpid() != my_pid:  # a fork the student made at import must not answer for us
             _exit(0)
     if failure is not None:
+        if failure[0] == "memory":
+            sys.modules.pop("controller", None)  # let the student's objects go before reporting
+            out_of_memory(seq, failure[1])
         fail(seq, *failure)
     send(P.READY, seq)
 
@@ -125,7 +139,7 @@ def main() -> None:
         except P.ProtocolError:
             _exit(P.EXIT_CHANNEL_LOST)
         results = []
-        out_of_memory = False
+        oom = False
         for i in range(n):
             if not active[i]:
                 results.append((P.S_INACTIVE, None, None))
@@ -133,7 +147,7 @@ def main() -> None:
             try:
                 results.append((P.S_OK, adapters.to_pwm(steppers[i](obs[i])), None))
             except MemoryError:
-                out_of_memory = True
+                oom = True
             except adapters.BadOutput as exc:
                 results.append((P.S_BAD_OUTPUT, None, str(exc)))
             except adapters.StepFailure as exc:
@@ -147,13 +161,16 @@ def main() -> None:
             finally:
                 if getpid() != my_pid:  # a forked copy returning from update() must not answer
                     _exit(0)
-            if out_of_memory:
+            if oom:
                 break
-        if out_of_memory:
-            results = None
-            fail(seq, "memory", "update() ran out of memory")
+        if oom:
+            results = steppers = None  # drop the controllers (and what they hoard) before reporting
+            out_of_memory(seq, "update() ran out of memory")
         send(P.REPLY, seq, P.encode_reply(results))
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except MemoryError:  # in the runner's own code, with the student's hoard still alive
+        os._exit(88)  # protocol.EXIT_OUT_OF_MEMORY

@@ -214,8 +214,6 @@ class SandboxSession:
                 os.close(fd)
             raise SubmissionFailed(Verdict("infrastructure", "the sandbox could not be started"),
                                    detail=f"{argv[0]}: {exc}") from None
-        finally:
-            pass
         for fd in (req_r, rep_w, out_w, err_w):  # the child's ends
             os.close(fd)
         self._channel = Channel(req_w, rep_r, out_r, err_r, lim.output_bytes)
@@ -390,13 +388,16 @@ class SandboxSession:
         where = self._one_active()
         if rc == P.EXIT_CHANNEL_LOST:
             return self._bad_output("closed or corrupted the grader's channel")
+        if rc == P.EXIT_OUT_OF_MEMORY:
+            return SubmissionFailed(Verdict(
+                "memory", f"the controller ran out of memory (limit {_fmt_bytes(self.limits.memory_bytes)})", where))
         if signo == signal.SIGXCPU:
             return SubmissionFailed(Verdict(
                 "timeout", f"the controller used more than {self.limits.cpu_seconds} s of CPU time", where))
         if signo in _CRASH_SIGNALS:
             return SubmissionFailed(Verdict(
                 "killed", f"the controller's process crashed ({_CRASH_SIGNALS[signo]}, "
-                f"{signal.Signals(signo).name}); ctypes or a C extension?", where))
+                f"{signal.Signals(signo).name}): ctypes, a C extension, or running out of memory in one?", where))
         if signo == signal.SIGKILL:
             return SubmissionFailed(Verdict(
                 "killed", "the controller's process was killed (SIGKILL: out of memory, or its CPU limit)", where))
