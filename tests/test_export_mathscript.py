@@ -128,3 +128,25 @@ def test_cli_bad_mathscript_file(tmp_path):
     m = tmp_path / "bad.m"
     m.write_text("persistent x\nCommandL = 0;\nCommandR = 0;\n")
     assert_one_line_error(run("simulate", "--controller", m, "--duration", "1"), "persistent")
+
+
+def test_gain_overrides_reach_the_node(tmp_path):
+    from wblab.controllers.registry import make_controller, parse_gain_overrides
+
+    m = tmp_path / "w.m"
+    m.write_text(export_pid(P, G))
+    g = tmp_path / "g.toml"
+    from wblab.design.gains import write_gains
+
+    write_gains(g, G, {"method": "pid"})
+    ms, _ = make_controller(str(m), P, 0.01, g, gain_overrides=parse_gain_overrides(["3=0", "8=0.0"]))
+    py = reference_controller("pid", P, 0.01, G.replace(ki_theta=0.0, ki_psi=0.0))
+    a, b = _fly(py, "step:20@1", "step:30@1", 10), _fly(ms, "step:20@1", "step:30@1", 10)
+    assert np.max(np.abs(a.u_cmd - b.u_cmd)) <= 1e-9
+
+
+@pytest.mark.parametrize("item", ["10=1", "x=1", "3", "3=abc", "3=inf"])
+def test_bad_gain_overrides(tmp_path, item):
+    m = tmp_path / "w.m"
+    m.write_text(export_pid(P, G))
+    assert_one_line_error(run("simulate", "--controller", m, "--gain", item), "--gain")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
@@ -32,7 +32,8 @@ def simulate(
     controller_params: Optional[Path] = typer.Option(
         None, "--controller-params",
         help="What the controller believes (its nominal parameters); default: the plant's --params."),
-    gains: Optional[Path] = typer.Option(None, "--gains", help="Gains file for pd|slc|pid (from design … --out)."),
+    gains: Optional[Path] = typer.Option(None, "--gains", help="Gains file for pd|slc|pid|.m (from design … --out)."),
+    gain: Optional[List[str]] = typer.Option(None, "--gain", help=".m only: set GainN, as N=value (repeatable; after --gains)."),
     derivative: str = typer.Option("dirty", "--derivative",
                                    help="pd|slc|pid: dirty (θ, ψ by dirty derivative, σ from the gains) | rates (measured)."),
     x0: Optional[str] = typer.Option(
@@ -59,7 +60,10 @@ def simulate(
     th_sig, psi_sig = parse_signal(theta_ref, "--theta-ref"), parse_signal(psi_ref, "--psi-ref")
     p = load_params(params_file)
     p_ctrl = load_params(controller_params) if controller_params else p
-    ctrl, name = make_controller(controller, p_ctrl, ts, gains, derivative)
+    from wblab.controllers.registry import parse_gain_overrides
+
+    ctrl, name = make_controller(controller, p_ctrl, ts, gains, derivative,
+                                 parse_gain_overrides(list(gain or [])))
     traj = run(
         ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
         theta_ref=th_sig, psi_ref=psi_sig, model=model, substeps=substeps, name=name,

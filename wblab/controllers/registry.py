@@ -15,8 +15,23 @@ CONTROLLER_HELP = (
 )
 
 
+def parse_gain_overrides(items: list[str]) -> dict[int, float]:
+    """``--gain N=value`` items (N in 1…9) as {N: value}; malformed items are one-line errors."""
+    out: dict[int, float] = {}
+    for item in items:
+        slot, eq, value = item.partition("=")
+        try:
+            n, v = int(slot), float(value)
+        except ValueError:
+            n, v = 0, float("nan")
+        if not eq or not 1 <= n <= 9 or v != v or v in (float("inf"), float("-inf")):
+            raise WblabError(f"--gain: expected N=value with N in 1..9 and a finite value, got {item!r}")
+        out[n] = v
+    return out
+
+
 def make_controller(spec: str, params: Params, ts: float, gains_path: Path | None = None,
-                    derivative: str = "dirty"):
+                    derivative: str = "dirty", gain_overrides: dict[int, float] | None = None):
     """Build the controller ``spec`` names; returns (controller, display name).
 
     ``params`` are what the controller believes (its nominal model); ``gains_path`` a gains file
@@ -29,10 +44,14 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
         from wblab.mathscript.exporter import gain_slots
         from wblab.mathscript.wbrt import load_mathscript_controller
 
-        slots = gain_slots(load_gains(gains_path)[0]) if gains_path is not None else ()
+        slots = gain_slots(load_gains(gains_path)[0]) if gains_path is not None else [0.0] * 9
+        for n, v in (gain_overrides or {}).items():
+            slots[n - 1] = v
         if not Path(spec).is_file():
             raise WblabError(f"--controller: {spec}: no such MathScript file")
         return load_mathscript_controller(Path(spec), ts, slots), spec
+    if gain_overrides:
+        raise WblabError(f"--gain: only a MathScript (.m) controller has Gain1..Gain9, not {spec!r}")
     if gains_path is not None and spec not in ("pd", "slc", "pid"):
         raise WblabError(f"--gains: only pd, slc, pid and .m controllers take gains, not {spec!r}")
     if spec == "none":

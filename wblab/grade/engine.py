@@ -49,6 +49,7 @@ class _Flight:
     ended: str | None = None
     kind: str | None = None  # verdict kind of what ended it
     nonfinite: bool = False
+    imu: bool = True  # only a MathScript node reads the IMU; a Python controller gets zeros
 
     @property
     def active(self) -> bool:
@@ -64,6 +65,8 @@ class _Flight:
             seen = [x[i] + (noise_a if i < 3 else noise_r) * e[i] for i in range(6)]
         else:
             seen = list(x)
+        if not self.imu:
+            return [t, *seen, s.theta_ref(t), s.psi_ref(t), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         qdd = self.plant.derivative(x, *self.forces)[3:]
         gyro = body_rates(x)
         sg = s.plant.sigma_gyro
@@ -99,11 +102,11 @@ class _Flight:
                           meta={"scenario": self.scen.name, "model": self.scen.model})
 
 
-def _flight(scen: Scenario, seed: int) -> _Flight:
+def _flight(scen: Scenario, seed: int, imu: bool) -> _Flight:
     n = int(round(scen.duration / scen.ts)) + 1
     return _Flight(scen, Plant(scen.plant, scen.model, scen.substeps), np.random.default_rng(seed),
                    n, tuple(scen.x0), np.arange(n) * scen.ts, np.zeros((n, 6)), np.zeros((n, 2)),
-                   np.zeros((n, 2)))
+                   np.zeros((n, 2)), imu=imu)
 
 
 def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: float, isolation: str,
@@ -170,7 +173,9 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
     if limits is None:
         defaults = Limits()
         limits = Limits(**{k: type(getattr(defaults, k))(v) for k, v in rubric.limits.items()})
-    flights = {s.name: _flight(s, scenario_seed(rubric.seed, sub.id, s.name)) for s in rubric.scenarios}
+    imu = sub.kind == "mathscript"
+    flights = {s.name: _flight(s, scenario_seed(rubric.seed, sub.id, s.name), imu)
+               for s in rubric.scenarios}
     info: dict = {}
     options = {"gains": list(sub.gains)} if sub.gains is not None else {}
     for ts in sorted({s.ts for s in rubric.scenarios}):
