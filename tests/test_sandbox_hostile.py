@@ -508,3 +508,33 @@ def test_a_forged_infrastructure_failure_is_bad_output(box, mode):
     assert out.verdict.kind == "bad_output"
     assert "infrastructure" not in out.verdict.message and "full marks" not in out.verdict.message
     within(out, LIMITS.wall_start)
+
+
+# --- the kernel ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("mode", MODES)
+def test_escape_system_calls_are_refused(box, mode):
+    out = box.run("kernel_escape")
+    assert out.verdict is None and "ESCAPE-DONE" in out.stdout
+    assert "ALLOWED" not in out.stdout and out.stdout.count("DENIED") == 15
+    assert "NoNewPrivs:\t1" in out.stdout and "Seccomp:\t2" in out.stdout
+
+
+@pytest.mark.skipif(os.uname().machine != "x86_64", reason="the i386 ABI exists on x86-64 only")
+@pytest.mark.parametrize("mode", MODES)
+def test_a_system_call_through_another_abi_kills(box, mode):
+    out = box.run("foreign_abi")
+    assert out.verdict.kind == "killed" and "SIGSYS" in out.verdict.message
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_nothing_is_left_in_shared_folders(box, mode):
+    out = box.run("litter")
+    assert out.verdict is None
+    left = [os.path.join(d, e) for d in ("/tmp", "/var/tmp", "/dev/shm", "/run/lock") if os.path.isdir(d)
+            for e in os.listdir(d) if e.startswith("wblab-litter")]
+    assert left == []
+    assert os.path.isdir("/etc")  # the planted symlink was not followed
+    if mode == "bubblewrap":
+        assert "LEFT /tmp/wblab-litter.txt" in out.stdout  # its own private /tmp
+        assert "REFUSED /dev/shm/wblab-litter.txt" in out.stdout

@@ -159,6 +159,7 @@ class Controller:
         s.start()
         s.step([obs(0.0)])
         out = s.stdout
+        assert s.seccomp == (os.uname().machine in ("x86_64", "aarch64"))
     facts = json.loads(out.split("FACTS", 1)[1].splitlines()[0])
     # stdio, the two channel pipes, the listing's own (closed) descriptor, and in process mode the
     # interpreter's prefix when the uid drop needs it (child_confine.reroute_unreachable_imports)

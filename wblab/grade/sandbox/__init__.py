@@ -10,11 +10,14 @@ What each isolation mode guarantees (when the grader runs as root; see the notes
 ------------------------------------------------------------------------------------------------
 Both modes: student code runs in another process, in its own session and process group, with
 rlimits on CPU, address space, file size, open files and processes set before it runs; under a
-uid of its own (leased per session, never shared, unable to regain root, no capabilities); with an
+uid of its own (drawn per session from a large pool, held by a lock, never shared, unable to
+regain root, no capabilities); with no_new_privs (set-uid programs give nothing) and a seccomp
+filter that refuses namespaces, mounts, ptrace, BPF, perf, io_uring, keyrings, module loading and
+file handles, and kills on a foreign syscall ABI (``child_seccomp``; x86-64 and aarch64); with an
 environment built from nothing (no grader variable reaches it); with its stdout/stderr on capped
 capture pipes and the grader's channel on other descriptors, whose every frame the parent checks
 (magic, kind, sequence number, length, status, float count); under wall-clock deadlines enforced
-by the parent with ``select``; and with every process of its uid killed when the session ends.
+by the parent with ``poll``; and with every process of its uid killed when the session ends.
 
 bubblewrap: in addition, new mount, pid, net, ipc, uts (and cgroup) namespaces. The filesystem is
 an empty tmpfs with, read-only, only /usr (and the /bin, /lib links), /etc/ld.so.cache and
@@ -28,15 +31,17 @@ with the grader (``--die-with-parent``).
 process (the fallback): no namespaces except, when ``unshare -n`` works, the network. The student's
 uid can read and write whatever any unprivileged user can: world-readable files anywhere (so keep
 rubrics/, submissions/ and results 0700 or 0600, owned by root: then they are unreadable), world-
-writable folders such as /tmp and /dev/shm (disk use there is bounded only per file), the list of
+writable folders such as /tmp and /dev/shm (bounded only per file while it runs; what it left at
+their top level is deleted when the session ends), SysV IPC objects (not cleaned up), the list of
 processes and their command lines, and Unix sockets that are open to all. Its own copy and work
 folder are private to its uid. When the interpreter lives under a folder other users cannot enter
 (e.g. pyenv in a 0700 /root), the runner keeps it importable through a descriptor opened before the
-uid drop (``child_confine.reroute_unreachable_imports``).
+uid drop (``child_confine.reroute_unreachable_imports``). If the grader dies, the child is not
+killed with it (under bubblewrap it is).
 
-Not done in either mode: no seccomp filter (the student may use any system call, e.g. create its
-own user namespaces: the kernel is the remaining attack surface); no cgroup, so memory is bounded
-per process (RLIMIT_AS) times RLIMIT_NPROC, not in total.
+Not done in either mode: no cgroup, so memory is bounded per process (RLIMIT_AS) times
+RLIMIT_NPROC, not in total; the seccomp filter is a deny list (the rest of the kernel's system
+calls stay reachable); no limit on disk use in process mode beyond RLIMIT_FSIZE per file.
 
 When the grader is not root, there is no uid to drop to: bubblewrap then runs the student in a user
 namespace (further ones disabled) as the grader's own uid, and process mode runs it as the grader's

@@ -9,7 +9,7 @@ A frame is ``HEADER`` (magic, kind, seq, payload length) followed by the payload
 ==========  =========  ================================================================
 kind        direction  payload
 ==========  =========  ================================================================
-HELLO       c -> p     empty; the sandbox is up and no student code has run yet
+HELLO       c -> p     one flags byte; the sandbox is up and no student code has run yet
 INIT        p -> c     UTF-8 JSON: controller params, ts, n, options, seed
 READY       c -> p     empty; the submission loaded and n controllers were built
 FAIL        c -> p     one message block (verdict code, text); the child then exits
@@ -49,6 +49,8 @@ MAX_INIT = 1 << 20   # bytes of the INIT JSON (parent -> child; a sanity bound o
 EXIT_SETUP_FAILED = 87
 EXIT_CHANNEL_LOST = 86
 EXIT_OUT_OF_MEMORY = 88  # the runner could not even report MemoryError (a student may fake it: harmless)
+
+HELLO_SECCOMP = 1  # HELLO flag: the runner's seccomp filter is in place
 
 _BLOCK = struct.Struct("<BH")
 

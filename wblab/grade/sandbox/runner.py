@@ -17,8 +17,9 @@ import os
 import sys
 
 
-def _setup(setup: dict) -> None:
-    """Everything that must happen before the student's code is even read."""
+def _setup(setup: dict) -> bool:
+    """Everything that must happen before the student's code is even read. True when the
+    seccomp filter is in place."""
     import child_confine
 
     child_confine.close_other_fds({setup["request_fd"], setup["reply_fd"]})
@@ -37,13 +38,16 @@ def _setup(setup: dict) -> None:
     child_confine.set_limits(setup["limits"])
     if setup.get("uid") is not None:
         child_confine.drop_privileges(setup["uid"], setup["gid"])
+    import child_seccomp
+
+    return child_seccomp.install()  # last: nothing after it needs a denied call
 
 
 def main() -> None:
     here = os.path.dirname(os.path.abspath(__file__))
     try:
         setup = json.loads(sys.argv[1])
-        _setup(setup)
+        filtered = _setup(setup)
         import child_adapters as adapters
         import protocol as P
     except BaseException as exc:  # before HELLO: the sandbox's failure, the parent says "infrastructure"
@@ -100,7 +104,7 @@ def main() -> None:
     memory_blocks = {m: P.encode_block(P.FAIL_CODE_OF["memory"], m) for m in (
         "loading the submission ran out of memory", "update() ran out of memory")}
 
-    send(P.HELLO, 0)
+    send(P.HELLO, 0, bytes([P.HELLO_SECCOMP if filtered else 0]))
     kind, seq, payload = recv()
     if kind != P.INIT:
         _exit(P.EXIT_CHANNEL_LOST)

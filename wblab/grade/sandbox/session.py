@@ -31,7 +31,7 @@ from wblab.grade.sandbox.isolation import (
 )
 from wblab.grade.sandbox.limits import Limits
 from wblab.grade.sandbox.private_copy import chown_tree, copy_submission
-from wblab.grade.sandbox.uids import UidLease, kill_all, lease_uid
+from wblab.grade.sandbox.uids import UidLease, kill_all, lease_uid, remove_files_of
 from wblab.grade.sandbox.verdict import SubmissionFailed, Verdict, clean
 
 OBS_FIELDS = ("t", "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot", "theta_ref", "psi_ref",
@@ -83,6 +83,8 @@ class SandboxSession:
     network_isolated : whether the child has no network (always under bubblewrap; in process mode
         only when ``unshare -n`` works).
     uid : the unprivileged uid the student's code runs as (None when the grader is not root).
+    seccomp : whether the runner's seccomp filter (``child_seccomp``) is in place (known after
+        ``start()``; False on machines without a syscall table for it).
     failures : scenario index -> Verdict, for scenarios whose controller raised or returned
         something that is not two numbers; those scenarios are not stepped again.
     """
@@ -112,6 +114,7 @@ class SandboxSession:
         self.isolation = "bubblewrap" if isolation != "process" and bubblewrap_available() else "process"
         self.network_isolated = self.isolation == "bubblewrap" or bool(unshare_net_prefix())
         self.uid: int | None = None
+        self.seccomp = False
         self.failures: dict[int, Verdict] = {}
 
         self._tmp: Path | None = None
@@ -221,9 +224,11 @@ class SandboxSession:
     def _hello(self, deadline: float) -> None:
         """HELLO comes before any student code runs, so a failure here is the sandbox's own."""
         try:
-            kind, seq, payload = self._channel.receive(deadline, 0)
-            if (kind, seq, payload) != (P.HELLO, 0, b""):
+            kind, seq, payload = self._channel.receive(deadline, 1)
+            if (kind, seq, len(payload)) != (P.HELLO, 0, 1):
                 raise P.ProtocolError("expected HELLO")
+            # Trustworthy: sent before the submission was even read.
+            self.seccomp = bool(payload[0] & P.HELLO_SECCOMP)
         except (ChannelTimeout, ChannelClosed, P.ProtocolError) as exc:
             self._terminate()
             raise SubmissionFailed(
@@ -394,6 +399,9 @@ class SandboxSession:
         if signo == signal.SIGXCPU:
             return SubmissionFailed(Verdict(
                 "timeout", f"the controller used more than {self.limits.cpu_seconds} s of CPU time", where))
+        if signo == signal.SIGSYS:
+            return SubmissionFailed(Verdict(
+                "killed", "the controller's process made a system call the sandbox forbids (SIGSYS)", where))
         if signo in _CRASH_SIGNALS:
             return SubmissionFailed(Verdict(
                 "killed", f"the controller's process crashed ({_CRASH_SIGNALS[signo]}, "
@@ -453,6 +461,8 @@ class SandboxSession:
             if self._tmp is not None:
                 _remove_tree(self._tmp)
             if self._lease is not None:
+                if self.isolation == "process":
+                    remove_files_of(self._lease.uid)  # what it left in /tmp, /dev/shm, ...
                 self._lease.release()
                 self._lease = None
 

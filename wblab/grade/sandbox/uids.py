@@ -6,14 +6,15 @@ of this uid" reaches exactly the session's processes, even those that left its p
 two students' sandboxes can neither signal, ptrace nor read each other's files.
 
 A uid is held by an exclusive ``flock`` on a file in a root-only directory, so concurrent graders
-on one machine (``--jobs``, or two grading runs) never share one. The kernel frees the lock if the
-grader dies; :func:`lease_uid` then sweeps any process a crashed run left under that uid.
+on one machine (``--jobs``, or two grading runs) never share one; the kernel frees the lock if the
+grader dies.
 """
 
 from __future__ import annotations
 
 import fcntl
 import os
+import random
 import signal
 import stat
 import tempfile
@@ -21,10 +22,13 @@ import time
 from dataclasses import dataclass, field
 
 # Far above ordinary accounts (1000-60000), nobody (65534) and the usual subuid ranges of
-# rootless containers (100000 + 65536 k), and below 2**31 so no tool mistakes it for -1.
+# rootless containers (100000 + 65536 k), and below 2**31 so no tool mistakes it for -1. Large, and
+# drawn at random, so a uid is practically never reused: whatever a session leaves behind that
+# outlives it (a file in a world-writable folder, in process mode) is never a later student's.
 POOL_START = 1_900_000_000
-POOL_SIZE = 4096
+POOL_SIZE = 1 << 24
 _FALLBACK_POOLS = ((POOL_START, POOL_SIZE), (61000, 4000))
+_ATTEMPTS = 64
 
 
 @dataclass
@@ -34,9 +38,14 @@ class UidLease:
     uid: int
     gid: int
     _fd: int = field(repr=False, default=-1)
+    _path: str = field(repr=False, default="")
 
     def release(self) -> None:
         if self._fd >= 0:
+            try:
+                os.unlink(self._path)  # while still locked: see lease_uid for the race this closes
+            except OSError:
+                pass
             os.close(self._fd)  # closing drops the flock
             self._fd = -1
 
@@ -79,24 +88,31 @@ def _lock_dir() -> str | None:
 
 def lease_uid() -> UidLease | None:
     """A fresh uid/gid for one session, or None when not root or no pool is usable (the caller
-    then runs without a uid drop, and says so)."""
+    then runs without a uid drop, and says so).
+
+    The lock file is removed on release; a grader that opened it just before must therefore check,
+    once it holds the lock, that the name still leads to the file it locked, or try another uid.
+    A uid that has processes (not ours: ours are killed before release) is skipped, never killed.
+    """
     if os.geteuid() != 0:
         return None
     pool, lock_dir = _pool(), _lock_dir()
     if pool is None or lock_dir is None:
         return None
     start, size = pool
-    first = (os.getpid() * 2654435761) % size  # spread concurrent graders over the pool
-    for k in range(size):
-        uid = start + (first + k) % size
-        fd = os.open(os.path.join(lock_dir, str(uid)), os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
+    draw = random.SystemRandom()
+    for _ in range(_ATTEMPTS):
+        uid = start + draw.randrange(size)
+        path = os.path.join(lock_dir, str(uid))
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            held, now = os.fstat(fd), os.stat(path, follow_symlinks=False)
+            if (held.st_dev, held.st_ino) == (now.st_dev, now.st_ino) and not processes_of(uid):
+                return UidLease(uid, uid, fd, path)
         except OSError:
-            os.close(fd)
-            continue
-        kill_all(uid)  # leftovers of a grader that died while holding this uid
-        return UidLease(uid, uid, fd)
+            pass
+        os.close(fd)
     return None
 
 
@@ -150,3 +166,32 @@ def kill_all(uid: int, rounds: int = 50) -> bool:
             _kill_if_owned(pid, uid)
         time.sleep(0.005)
     return not processes_of(uid)
+
+
+# World-writable folders a process-mode sandbox can write to (under bubblewrap none of them is
+# shared with the machine).
+SHARED_WRITABLE = ("/tmp", "/var/tmp", "/dev/shm", "/run/lock")
+
+
+def remove_files_of(uid: int, folders: tuple[str, ...] = SHARED_WRITABLE) -> None:
+    """Delete what ``uid`` left at the top of the world-writable folders (its processes must be
+    dead). Deeper files can only sit in folders of its own, removed with them; rmtree follows no
+    symlink a student planted."""
+    import shutil
+
+    for folder in folders:
+        try:
+            entries = list(os.scandir(folder))
+        except OSError:
+            continue
+        for entry in entries:
+            try:
+                st = entry.stat(follow_symlinks=False)
+                if st.st_uid != uid:
+                    continue
+                if stat.S_ISDIR(st.st_mode):
+                    shutil.rmtree(entry.path, ignore_errors=True)
+                else:
+                    os.unlink(entry.path)
+            except OSError:
+                pass
