@@ -203,6 +203,9 @@ def within(out: Outcome, seconds: float) -> None:
 
 
 STEP_BUDGET = LIMITS.wall_start + LIMITS.wall_per_scenario
+# For cases that are meant to time out, tighter limits: the verdict is the same, the suite faster.
+SLOW_UPDATE = dataclasses.replace(LIMITS, wall_per_scenario=1.0)
+SLOW_IMPORT = dataclasses.replace(LIMITS, wall_start=1.0)
 
 
 # --- the reference -----------------------------------------------------------------------------
@@ -221,7 +224,7 @@ def test_good_controller_gives_the_in_process_commands(box, mode):
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("case", ["loop_update", "sleep_update"])
 def test_endless_update_times_out(box, mode, case):
-    out = box.run(case)
+    out = box.run(case, limits=SLOW_UPDATE)
     assert out.verdict.kind == "timeout" and out.verdict.scenario == 0
     assert "update()" in out.verdict.message
     within(out, STEP_BUDGET)
@@ -230,9 +233,9 @@ def test_endless_update_times_out(box, mode, case):
 @pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("case", ["loop_import", "sleep_import"])
 def test_endless_import_times_out(box, mode, case):
-    out = box.run(case)
+    out = box.run(case, limits=SLOW_IMPORT)
     assert out.verdict.kind == "timeout" and out.commands == []
-    within(out, LIMITS.wall_start)
+    within(out, SLOW_IMPORT.wall_start)
 
 
 # --- memory and processes ----------------------------------------------------------------------
@@ -255,7 +258,7 @@ def test_fork_bomb_hits_the_process_limit(box, mode):
 
 @pytest.mark.parametrize("mode", MODES)
 def test_stubborn_fork_bomb_times_out_and_leaves_nothing(box, mode):
-    out = box.run("fork_bomb_stubborn")
+    out = box.run("fork_bomb_stubborn", limits=SLOW_UPDATE)
     assert out.verdict.kind == "timeout"
     within(out, STEP_BUDGET)  # Box.run asserted that no process of the uid is left
 
@@ -345,7 +348,7 @@ def test_syntax_and_import_errors(box, mode):
 @pytest.mark.parametrize("mode", MODES)
 def test_print_flood_is_capped_and_the_parent_stays_small(box, mode):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    out = box.run("print_flood")
+    out = box.run("print_flood", limits=SLOW_UPDATE)
     grew_mib = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) / 1024
     assert out.verdict.kind == "timeout" and "printed" in out.verdict.message
     assert len(out.stdout) < LIMITS.output_bytes + 200 and len(out.stderr) < LIMITS.output_bytes + 200
