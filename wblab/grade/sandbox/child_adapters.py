@@ -90,7 +90,7 @@ def to_pwm(value: Any) -> tuple[float, float]:
     a float. NaN and infinities pass through: the grader decides what they mean.
     """
     expected = "update() must return two numbers (u_left, u_right)"
-    if isinstance(value, _TEXT) or isinstance(value, (dict, set, frozenset)) or hasattr(type(value), "keys"):
+    if isinstance(value, (*_TEXT, dict, set, frozenset)) or hasattr(type(value), "keys"):
         raise BadOutput(f"{expected}, got {_kind_of(value)}")
     try:
         iterator = iter(value)
@@ -104,7 +104,8 @@ def to_pwm(value: Any) -> tuple[float, float]:
     except BaseException:
         raise BadOutput(f"{expected}, got {_kind_of(value)}") from None
     if len(items) != 2:
-        raise BadOutput(f"{expected}, got {_kind_of(value)}" + (" with more than 2 values" if len(items) > 2 else ""))
+        more = " with more than 2 values" if len(items) > 2 else ""
+        raise BadOutput(f"{expected}, got {_kind_of(value)}{more}")
     out = []
     for item in items:
         if isinstance(item, _TEXT) or isinstance(item, complex):
@@ -243,7 +244,8 @@ def load_mathscript(root: str, entry: str, ts: float, n: int, options: dict) -> 
     except Exception as exc:  # MathScriptError: "file:line:col: message", already the student's terms
         raise StartFailure("syntax_error", _safe_str(exc, 300)) from None
     fixed = dict(zip(gain_names, gains))
-    return [mathscript_stepper(fast, interface.INPUT_NAMES, interface.STATE_NAMES, fixed, ts) for _ in range(n)]
+    return [mathscript_stepper(fast, interface.INPUT_NAMES, interface.STATE_NAMES, fixed, ts)
+            for _ in range(n)]
 
 
 def mathscript_stepper(fast, input_names, state_names, fixed: dict[str, float], ts: float) -> Stepper:

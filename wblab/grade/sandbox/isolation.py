@@ -59,7 +59,8 @@ def python_roots() -> list[str]:
     """Folders the interpreter needs: its prefixes and the site-packages folders on sys.path
     (not every sys.path entry: the grader's cwd or an editable checkout must not be exposed)."""
     found = [sys.base_prefix, sys.prefix, sys.exec_prefix]
-    found += [p for p in sys.path if os.path.basename(p.rstrip("/")) in ("site-packages", "dist-packages")]
+    found += [p for p in sys.path
+              if os.path.basename(p.rstrip("/")) in ("site-packages", "dist-packages")]
     try:  # the user's own site-packages: the child runs with -s, so it is not needed
         import site
 
@@ -110,7 +111,8 @@ def _bind_with_parents(src: str, dest: str, made: set[str]) -> list[str]:
     return args + ["--ro-bind", src, dest]
 
 
-def bwrap_argv(private: Path, setup: dict, *, tmp_bytes: int, need_wblab: bool, as_root: bool) -> list[str]:
+def bwrap_argv(private: Path, setup: dict, *, tmp_bytes: int, need_wblab: bool,
+               as_root: bool) -> list[str]:
     """The bubblewrap command line for one runner.
 
     ``private`` holds ``submission/`` (the copy). As root no user namespace is made (in one, the

@@ -126,7 +126,10 @@ def decode_step(payload: bytes, n: int) -> tuple[list[bool], list[tuple[float, .
     return active, [flat[i * N_OBS:(i + 1) * N_OBS] for i in range(n)]
 
 
-def encode_reply(results: list[tuple[int, tuple[float, float] | None, str | None]]) -> bytes:
+Result = tuple[int, tuple[float, float] | None, str | None]  # (status, command, message)
+
+
+def encode_reply(results: list[Result]) -> bytes:
     """REPLY payload from one (status, (u_l, u_r) or None, message or None) per scenario."""
     status = bytes(r[0] for r in results)
     values: list[float] = []
@@ -142,7 +145,7 @@ def max_reply_length(n: int) -> int:
     return n + 16 * n + n * (_BLOCK.size + MAX_MESSAGE)
 
 
-def decode_reply(payload: bytes, active: list[bool]) -> list[tuple[int, tuple[float, float] | None, str | None]]:
+def decode_reply(payload: bytes, active: list[bool]) -> list[Result]:
     """Strict parse of a REPLY for the scenarios ``active``; ProtocolError on anything else.
 
     Each active scenario must have status OK, EXCEPTION or BAD_OUTPUT, each inactive one INACTIVE;
@@ -156,7 +159,7 @@ def decode_reply(payload: bytes, active: list[bool]) -> list[tuple[int, tuple[fl
     status = payload[:n]
     values = struct.unpack_from(f"<{2 * n}d", payload, n)
     at = fixed
-    out: list[tuple[int, tuple[float, float] | None, str | None]] = []
+    out: list[Result] = []
     for i in range(n):
         st = status[i]
         if not active[i]:

@@ -32,7 +32,7 @@ def _setup(setup: dict) -> bool:
         child_adapters.warm_up_mathscript()
     import random
 
-    random.seed(setup["seed"])  # determinism: any randomness the student uses starts from the parent's seed
+    random.seed(setup["seed"])  # determinism: the student's randomness starts from the parent's seed
     if setup.get("uid") is not None:
         child_confine.reroute_unreachable_imports()
     child_confine.set_limits(setup["limits"])
@@ -59,7 +59,9 @@ def main() -> None:
     sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != here]
 
     req, rep = setup["request_fd"], setup["reply_fd"]
-    read, write, _exit, getpid = os.read, os.write, os._exit, os.getpid  # bound now: the student may patch os
+    # bound now: the student may patch os (the parent's checks hold anyway; this keeps honest
+    # submissions that shadow names from breaking the runner)
+    read, write, _exit, getpid = os.read, os.write, os._exit, os.getpid
     my_pid = getpid()
 
     def recv_exact(count: int) -> bytes:

@@ -122,6 +122,7 @@ class SandboxSession:
         self._proc: subprocess.Popen | None = None
         self._channel: Channel | None = None
         self._seq = 0
+        self._active_now: list[bool] = []
         self._started = False
         self._closed = False
         self._dead: SubmissionFailed | None = None
@@ -199,8 +200,8 @@ class SandboxSession:
         }
         if self.isolation == "bubblewrap":
             self._root = BOX_SUBMISSION
-            argv = bwrap_argv(self._tmp, setup, tmp_bytes=lim.tmp_bytes, need_wblab=self.kind == "mathscript",
-                              as_root=os.geteuid() == 0)
+            argv = bwrap_argv(self._tmp, setup, tmp_bytes=lim.tmp_bytes,
+                              need_wblab=self.kind == "mathscript", as_root=os.geteuid() == 0)
             env, cwd = sandbox_env("/tmp"), str(self._tmp)
         else:
             self._root = str(self._tmp / "submission")
@@ -231,14 +232,14 @@ class SandboxSession:
             self.seccomp = bool(payload[0] & P.HELLO_SECCOMP)
         except (ChannelTimeout, ChannelClosed, P.ProtocolError) as exc:
             self._terminate()
-            raise SubmissionFailed(
-                Verdict("infrastructure", "the grading sandbox failed to start (not your submission's fault)"),
-                detail=f"{type(exc).__name__} before HELLO; exit {self._returncode()}; stderr: {self.stderr[-2000:]}",
-            ) from None
+            message = "the grading sandbox failed to start (not your submission's fault)"
+            detail = (f"{type(exc).__name__} before HELLO; exit status {self._returncode()}; "
+                      f"stderr: {self.stderr[-2000:]}")
+            raise SubmissionFailed(Verdict("infrastructure", message), detail=detail) from None
 
     def _init(self, deadline: float) -> None:
-        init = {"root": self._root, "entry": self._entry, "params": self.controller_params, "ts": self.ts,
-                "n": self.n, "options": self.options}
+        init = {"root": self._root, "entry": self._entry, "params": self.controller_params,
+                "ts": self.ts, "n": self.n, "options": self.options}
         self._seq = 1
         kind, payload = self._exchange(P.frame(P.INIT, 1, json.dumps(init).encode()), deadline, "start")
         if kind == P.READY and not payload:
@@ -345,8 +346,7 @@ class SandboxSession:
         return kind, payload
 
     def _one_active(self) -> int | None:
-        act = getattr(self, "_active_now", None) or []
-        idx = [i for i, a in enumerate(act) if a]
+        idx = [i for i, a in enumerate(self._active_now) if a]
         return idx[0] if len(idx) == 1 else None
 
     # -- verdicts --------------------------------------------------------------------------------

@@ -104,7 +104,8 @@ def lease_uid() -> UidLease | None:
     for _ in range(_ATTEMPTS):
         uid = start + draw.randrange(size)
         path = os.path.join(lock_dir, str(uid))
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o600)
+        flags = os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW
+        fd = os.open(path, flags, 0o600)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             held, now = os.fstat(fd), os.stat(path, follow_symlinks=False)
