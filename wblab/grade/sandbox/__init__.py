@@ -36,8 +36,9 @@ their top level is deleted when the session ends), SysV IPC objects (not cleaned
 processes and their command lines, and Unix sockets that are open to all. Its own copy and work
 folder are private to its uid. When the interpreter lives under a folder other users cannot enter
 (e.g. pyenv in a 0700 /root), the runner keeps it importable through a descriptor opened before the
-uid drop (``child_confine.reroute_unreachable_imports``). If the grader dies, the child is not
-killed with it (under bubblewrap it is).
+uid drop (``child_confine.reroute_unreachable_imports``). If the grader dies, the runner is killed
+with it (PR_SET_PDEATHSIG), but processes the student started and moved to another session are
+not (under bubblewrap the whole pid namespace dies).
 
 Not done in either mode: no cgroup, so memory is bounded per process (RLIMIT_AS) times
 RLIMIT_NPROC, not in total; the seccomp filter is a deny list (the rest of the kernel's system

@@ -131,3 +131,14 @@ def drop_privileges(uid: int, gid: int) -> None:
     except PermissionError:
         return
     raise RuntimeError("root could be regained after the uid drop")
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Be SIGKILLed when the grader dies (what bubblewrap's --die-with-parent gives; for the process
+    mode). Set after the uid drop, which clears it; if the grader is already gone, leave now."""
+    import ctypes
+    import signal
+
+    ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    if os.getppid() != parent_pid:
+        os._exit(0)

@@ -38,6 +38,8 @@ def _setup(setup: dict) -> bool:
     child_confine.set_limits(setup["limits"])
     if setup.get("uid") is not None:
         child_confine.drop_privileges(setup["uid"], setup["gid"])
+    if setup.get("parent_pid"):
+        child_confine.die_with_parent(setup["parent_pid"])
     import child_seccomp
 
     return child_seccomp.install()  # last: nothing after it needs a denied call

@@ -205,6 +205,7 @@ class SandboxSession:
             env, cwd = sandbox_env("/tmp"), str(self._tmp)
         else:
             self._root = str(self._tmp / "submission")
+            setup["parent_pid"] = os.getpid()  # (unshare -n execs the runner: same process)
             argv = process_argv(setup, no_network=True)
             env, cwd = sandbox_env(str(work)), str(work)
         try:
