@@ -262,3 +262,14 @@ def test_mathscript_names_are_the_interface_table():
     fed = set(_node_inputs([0.0] * 15, 0.01))
     gains_and_state = {n for n in interface.INPUT_NAMES if n.startswith("Gain")} | set(interface.STATE_NAMES)
     assert fed | gains_and_state == set(interface.INPUT_NAMES)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_mathscript_run_time_errors_fail_that_scenario(tmp_path, mode):
+    pytest.importorskip("wblab.mathscript.compiler")
+    path = write(tmp_path, "k = 0;\nwhile 1\n  k = k + 1;\nend\nCommandL = k;\nCommandR = 0;\n", "controller.m")
+    with session(path, mode, kind="mathscript", controller_params={}) as s:
+        s.start()
+        assert s.step([obs(0.0)]) == [None]
+    v = s.failures[0]
+    assert v.kind == "exception" and "controller.m:2:" in v.message and "sandbox" not in v.message
