@@ -135,6 +135,7 @@ facts = {
     "as": resource.getrlimit(resource.RLIMIT_AS), "nproc": resource.getrlimit(resource.RLIMIT_NPROC),
     "nofile": resource.getrlimit(resource.RLIMIT_NOFILE), "fsize": resource.getrlimit(resource.RLIMIT_FSIZE),
     "stdin": os.read(0, 10).decode(), "hashseed": os.environ.get("PYTHONHASHSEED"),
+    "oom": open("/proc/self/oom_score_adj").read().strip(),
     "blas": os.environ.get("OPENBLAS_NUM_THREADS"), "sub_writable": os.access(os.path.dirname(__file__), os.W_OK),
 }
 with open(os.path.join(os.environ["HOME"], "scratch.txt"), "w") as f:
@@ -171,6 +172,7 @@ class Controller:
     assert facts["as"] == [LIMITS.memory_bytes] * 2 and facts["nproc"] == [LIMITS.processes] * 2
     assert facts["nofile"] == [LIMITS.open_files] * 2 and facts["fsize"] == [LIMITS.file_size_bytes] * 2
     assert facts["stdin"] == "" and facts["hashseed"] == "0" and facts["blas"] == "1"
+    assert facts["oom"] == "1000"
     assert "WBLAB" not in " ".join(facts["env"]) and "PYTEST_CURRENT_TEST" not in facts["env"]
     assert facts["cwd"] == facts["home"] and facts["sub_writable"] is False
     if IS_ROOT:

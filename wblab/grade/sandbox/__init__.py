@@ -41,7 +41,8 @@ with it (PR_SET_PDEATHSIG), but processes the student started and moved to anoth
 not (under bubblewrap the whole pid namespace dies).
 
 Not done in either mode: no cgroup, so memory is bounded per process (RLIMIT_AS) times
-RLIMIT_NPROC, not in total; the seccomp filter is a deny list (the rest of the kernel's system
+RLIMIT_NPROC, not in total (the sandbox's processes have oom_score_adj 1000, so the kernel's OOM
+killer takes them first); the seccomp filter is a deny list (the rest of the kernel's system
 calls stay reachable); no limit on disk use in process mode beyond RLIMIT_FSIZE per file.
 
 When the grader is not root, there is no uid to drop to: bubblewrap then runs the student in a user

@@ -142,3 +142,14 @@ def die_with_parent(parent_pid: int) -> None:
     ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
     if os.getppid() != parent_pid:
         os._exit(0)
+
+
+def first_to_go_when_memory_runs_out() -> None:
+    """oom_score_adj = 1000: RLIMIT_AS bounds each process, not a fork bomb's sum, and there is no
+    cgroup; if the machine runs out of memory anyway, the kernel kills the sandbox's processes
+    (which inherit this) before the grader or anything else. A process may always raise its own."""
+    try:
+        with open("/proc/self/oom_score_adj", "w") as f:
+            f.write("1000")
+    except OSError:
+        pass

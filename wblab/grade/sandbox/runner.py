@@ -35,6 +35,7 @@ def _setup(setup: dict) -> bool:
     random.seed(setup["seed"])  # determinism: the student's randomness starts from the parent's seed
     if setup.get("uid") is not None:
         child_confine.reroute_unreachable_imports()
+    child_confine.first_to_go_when_memory_runs_out()
     child_confine.set_limits(setup["limits"])
     if setup.get("uid") is not None:
         child_confine.drop_privileges(setup["uid"], setup["gid"])
