@@ -108,37 +108,41 @@ class Channel:
                 self._read_stream(fd)
 
     # -- frames ------------------------------------------------------------------------------------
+    # Each of these tries the non-blocking call first and waits (poll) only when it would block:
+    # one system call per direction in the usual case, while a child that stops reading, stops
+    # answering or floods its output still costs the parent no more than its deadline.
     def send(self, data: bytes, deadline: float) -> None:
         """Write one whole frame before ``deadline``."""
         view = memoryview(data)
         while view:
+            try:
+                view = view[os.write(self.request_w, view):]
+                continue
+            except BlockingIOError:
+                pass
+            except OSError as exc:  # EPIPE: the child closed its end (or died)
+                if exc.errno in (errno.EPIPE, errno.EBADF):
+                    raise ChannelClosed() from None
+                raise
             wait = deadline - time.monotonic()
             if wait <= 0:
                 raise ChannelTimeout()
-            readable, writable = _wait(list(self._streams), [self.request_w], wait)
+            readable, _ = _wait(list(self._streams), [self.request_w], wait)
             for fd in readable:
                 self._read_stream(fd)
-            if writable:
-                try:
-                    view = view[os.write(self.request_w, view):]
-                except BlockingIOError:
-                    continue
-                except OSError as exc:  # EPIPE: the child closed its end (or died)
-                    if exc.errno in (errno.EPIPE, errno.EBADF):
-                        raise ChannelClosed() from None
-                    raise
 
     def pending(self) -> bool:
         """Whether reply bytes are waiting although nothing was asked: the child wrote out of turn."""
         if self._buf:
             return True
-        ready, _ = _wait([self.reply_r], [], 0)
-        if not ready:
+        if self._reply_eof:
             return False
         try:
             chunk = os.read(self.reply_r, 1)
         except BlockingIOError:
             return False
+        except OSError:
+            chunk = b""
         if not chunk:
             self._reply_eof = True
             return False
@@ -146,28 +150,27 @@ class Channel:
         return True
 
     def _fill(self, size: int, deadline: float) -> None:
-        """Make ``self._buf`` hold at least ``size`` bytes, reading no more than that."""
+        """Make ``self._buf`` hold at least ``size`` bytes (it may hold up to 64 KiB more: those
+        are bytes the child sent out of turn, which :meth:`pending` then reports)."""
         while len(self._buf) < size:
             if self._reply_eof:
                 raise ChannelClosed()
-            wait = deadline - time.monotonic()
-            if wait <= 0:
-                raise ChannelTimeout()
-            fds = [self.reply_r, *self._streams]
-            ready, _ = _wait(fds, [], wait)
-            for fd in ready:
-                if fd == self.reply_r:
-                    try:
-                        chunk = os.read(self.reply_r, size - len(self._buf))
-                    except BlockingIOError:
-                        continue
-                    except OSError:
-                        chunk = b""
-                    if not chunk:
-                        self._reply_eof = True
-                    self._buf += chunk
-                else:
-                    self._read_stream(fd)
+            try:
+                chunk = os.read(self.reply_r, 1 << 16)
+            except BlockingIOError:
+                wait = deadline - time.monotonic()
+                if wait <= 0:
+                    raise ChannelTimeout() from None
+                ready, _ = _wait([self.reply_r, *self._streams], [], wait)
+                for fd in ready:
+                    if fd != self.reply_r:
+                        self._read_stream(fd)
+                continue
+            except OSError:
+                chunk = b""
+            if not chunk:
+                self._reply_eof = True
+            self._buf += chunk
 
     def _take(self, size: int) -> bytes:
         out = bytes(self._buf[:size])
