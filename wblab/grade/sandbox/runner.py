@@ -24,11 +24,13 @@ def _setup(setup: dict) -> bool:
 
     child_confine.close_other_fds({setup["request_fd"], setup["reply_fd"]})
     child_confine.pin_threads()
-    if setup["kind"] == "mathscript":
-        # Trusted code, imported while the process can still read it; a failure here is the
-        # grader's (reported as "infrastructure"), not the student's.
-        import child_adapters
+    # All of the runner's own code is imported now, while the process can still read it.
+    import child_adapters
+    import child_seccomp  # noqa: F401
+    import protocol  # noqa: F401
 
+    if setup["kind"] == "mathscript":
+        # Trusted code too; a failure here is the grader's ("infrastructure"), not the student's.
         child_adapters.warm_up_mathscript()
     import random
 
@@ -41,8 +43,6 @@ def _setup(setup: dict) -> bool:
         child_confine.drop_privileges(setup["uid"], setup["gid"])
     if setup.get("parent_pid"):
         child_confine.die_with_parent(setup["parent_pid"])
-    import child_seccomp
-
     return child_seccomp.install()  # last: nothing after it needs a denied call
 
 
