@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import itertools
 import math
 import os
 import resource
@@ -23,6 +24,7 @@ import shutil
 import socket
 import tempfile
 import threading
+from concurrent.futures import ThreadPoolExecutor
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -96,15 +98,14 @@ class Box:
 
     def __init__(self, mode: str, tmp_path: Path, planted: SimpleNamespace) -> None:
         self.mode, self.tmp_path, self.planted = mode, tmp_path, planted
-        self.count = 0
+        self.count = itertools.count(1)  # (next() is atomic: runs may be concurrent)
 
     def run(self, case: str, *, n: int = 1, steps: int = 3, limits: Limits = LIMITS,
             subs: dict[str, str] | None = None) -> Outcome:
         text = (HOSTILE / case / "controller.py").read_text()
         for key, value in {**self.planted.subs, **(subs or {})}.items():
             text = text.replace(f"@{key}@", value)
-        self.count += 1
-        dest = self.tmp_path / f"{case}-{self.count}"
+        dest = self.tmp_path / f"{case}-{next(self.count)}"
         dest.mkdir()
         (dest / "controller.py").write_text(text)
         commands: list = []
@@ -541,3 +542,19 @@ def test_nothing_is_left_in_shared_folders(box, mode):
     if mode == "bubblewrap":
         assert "LEFT /tmp/wblab-litter.txt" in out.stdout  # its own private /tmp
         assert "REFUSED /dev/shm/wblab-litter.txt" in out.stdout
+
+
+# --- neighbours ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("mode", MODES)
+def test_hostile_neighbours_do_not_disturb_a_concurrent_good_run(box, mode):
+    """Like ``wblab grade --jobs``: a fork bomb, a memory bomb and a flood run next to a good
+    controller, each in its own sandbox at the same time; the good one's commands do not change."""
+    cases = [("fork_bomb_stubborn", SLOW_UPDATE), ("memory_update", LIMITS), ("print_flood", SLOW_UPDATE),
+             ("good", LIMITS)]
+    with ThreadPoolExecutor(len(cases)) as pool:
+        futures = [pool.submit(box.run, case, limits=lim, steps=5) for case, lim in cases]
+        outs = [f.result() for f in futures]
+    assert [o.verdict.kind if o.verdict else None for o in outs] == ["timeout", "memory", "timeout", None]
+    assert outs[-1].commands == good_in_process(5)
+    assert len({o.uid for o in outs}) == len(outs) or not IS_ROOT  # one uid each
