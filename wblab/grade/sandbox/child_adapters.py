@@ -196,17 +196,12 @@ class StepFailure(Exception):
 
 
 def _node_inputs(obs: Sequence[float], ts: float) -> dict[str, float]:
-    """The node's inputs for one observation (SPEC "A MathScript controller"): states in rad and
-    rad/s, the IMU as measured, set points in DEGREES as typed on the front panel, dt and
-    ElapsedTime in milliseconds. Gains and Variable1..4 are added by the stepper."""
-    return {
-        "Roll": obs[1], "Pitch": obs[2], "Yaw": obs[3],
-        "RollRate": obs[4], "PitchRate": obs[5], "YawRate": obs[6],
-        "GyroX": obs[9], "GyroY": obs[10], "GyroZ": obs[11],
-        "AccelX": obs[12], "AccelY": obs[13], "AccelZ": obs[14],
-        "RollSetpoint": 0.0, "PitchSetpoint": math.degrees(obs[7]), "YawSetpoint": math.degrees(obs[8]),
-        "TrajectoryData": 0.0, "dt": ts * 1000.0, "ElapsedTime": obs[0] * 1000.0,
-    }
+    """The node's inputs for one observation, by the WBRT emulation's own mapping
+    (:func:`wblab.mathscript.wbrt.node_inputs`), so ``simulate`` and ``grade`` feed a .m alike.
+    Gains and Variable1..4 are added by the stepper."""
+    from wblab.mathscript.wbrt import node_inputs
+
+    return node_inputs(obs[0], obs[1:7], obs[7:9], obs[9:12], obs[12:15], ts)
 
 
 def warm_up_mathscript() -> None:
