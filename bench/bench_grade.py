@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from wblab.controllers.loader import load_controller_class  # noqa: E402
+from wblab.controllers.loader import contract_params, load_controller_class  # noqa: E402
 from wblab.grade.checks import score_check  # noqa: E402
 from wblab.grade.classroom import grade_class  # noqa: E402
 from wblab.grade.rubric import load_rubric  # noqa: E402
@@ -54,7 +54,7 @@ def naive(subs, rubric) -> tuple[float, list[float]]:
         cls = load_controller_class(sub.path)
         total = 0.0
         for scen in rubric.scenarios:
-            ctrl = cls(rubric.controller_params, scen.ts)
+            ctrl = cls(contract_params(rubric.controller_params), scen.ts)
             traj = simulate(ctrl, scen.plant, duration=scen.duration, ts=scen.ts, x0=scen.x0,
                             theta_ref=scen.theta_ref, psi_ref=scen.psi_ref, model=scen.model)
             total += sum(score_check(c, scen, traj).score for c in rubric.checks if c.scenario == scen.name)

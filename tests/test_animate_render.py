@@ -266,7 +266,6 @@ def test_cli_simulate_then_animate(tmp_path):
     (["--trajectory", "{csv}", "--out", "{tmp}/x.gif", "--fps", "-3"], "--fps"),
     (["--trajectory", "{csv}", "--out", "{tmp}/x.gif", "--speed", "0"], "--speed"),
     (["--trajectory", "{csv}", "--out", "{tmp}/x.png"], ".gif or .mp4"),
-    (["--trajectory", "{csv}", "--out", "{tmp}/nowhere/x.gif"], "does not exist"),
     (["--trajectory", "{csv}", "--phi", "10", "--out", "{tmp}/x.gif"], "--phi"),
     (["--phi", "nan", "--out", "{tmp}/p.png"], "--phi"),
     (["--phi", "10", "--out", "{tmp}/p.xyz"], "--out"),

@@ -132,3 +132,15 @@ def test_linearize_away_from_level():
     j = json.loads(run("linearize", "--theta-e", "20", "--json").stdout)
     assert j["F_e"] == pytest.approx(5.223 * math.cos(math.radians(20)), abs=1e-3)
     assert j["A_full"][4][1] == pytest.approx(j["A_lon"][1][0], rel=1e-6)
+
+
+def test_student_controllers_get_the_same_params_as_in_the_grader(tmp_path):
+    """simulate hands a student's Controller the Appendix A names only, as the sandbox does."""
+    f = tmp_path / "controller.py"
+    f.write_text(
+        "class Controller:\n"
+        "    def __init__(self, params, ts):\n"
+        "        self.b = params.b_theta\n"
+        "    def update(self, t, state, ref):\n"
+        "        return 50, 50\n")
+    assert_one_line_error(run("simulate", "--controller", f, "--duration", "0.1"), "b_theta")

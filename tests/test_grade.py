@@ -212,3 +212,33 @@ def test_a_hostile_classmate_moves_no_grade_and_reads_no_secret(tmp_path, monkey
     for secret in ("SECRET-RUBRIC-7f3a", "SECRET-CLASSMATE-91bc", "SECRET-ENV-c0de"):
         assert secret not in everything
     assert json.loads((res / "students" / "alice_good.json").read_text())["result"]["score"] == 100
+
+
+def test_resume_with_report_dir_is_refused(tmp_path):
+    assert_one_line_error(run("grade", str(ROOT / "submissions" / "alice_good"), "--rubric", str(LAB6),
+                              "--resume", "--report-dir", str(tmp_path)), "--resume")
+
+
+def test_a_results_folder_of_another_rubric_is_refused(tmp_path):
+    res = tmp_path / "res"
+    _grade(_class(tmp_path, ["alice_good"]), "--rubric", LAB6, "--results-dir", res)
+    assert_one_line_error(run("grade", str(tmp_path / "class"), "--rubric", str(ROOT / "rubrics" / "lab5.toml"),
+                              "--results-dir", str(res)), "another rubric")
+
+
+def test_bubblewrap_asked_for_where_it_cannot_run(monkeypatch, tmp_path):
+    import wblab.grade.sandbox.isolation as iso
+
+    monkeypatch.setattr(iso, "bubblewrap_available", lambda: False)
+    assert_one_line_error(run("grade", str(ROOT / "submissions" / "alice_good"), "--rubric", str(LAB6),
+                              "--isolation", "bubblewrap", "--results-dir", str(tmp_path)), "bubblewrap")
+
+
+def test_a_mathscript_submission_without_its_gains_is_told_so(tmp_path):
+    d = tmp_path / "class" / "ivan"
+    d.mkdir(parents=True)
+    shutil.copy(ROOT / "submissions" / "heidi_mathscript" / "whirlybird_ctrl.m", d)
+    out = tmp_path / "r.json"
+    _grade(tmp_path / "class", "--rubric", LAB6, "--results-dir", tmp_path / "res", "-f", "json", "-o", out)
+    s = _students(out)["ivan"]
+    assert "no gains.toml" in s["message"] and s["score"] < 100

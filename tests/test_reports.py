@@ -333,17 +333,17 @@ def test_plain_csv_has_a_row_per_student_and_a_column_per_check(tmp_path):
     write_csv(make_run(), p)
     assert p.read_bytes().count(b"\r\n") == 5  # header + 4 students, RFC 4180 line ends
     header, *rows = _csv_rows(p)
-    assert header == ["id", "score", "max_score", "verdict", "message",
+    assert header == ["id", "score", "max_score", "verdict", "message", "isolation",
                       "pitch step/pitch rise time", "pitch step/pitch overshoot",
                       "pitch step/pitch settling", "yaw step/roll bound", "yaw step/yaw secret",
                       "yaw step/pwm"]
     by_id = {r[0]: r for r in rows}
     assert [r[0] for r in rows][1:] == ["alice", "bob", "carol"]
     assert by_id["bob"][:5] == ["bob", "12.5", "45", "ok", "ran to the end of every scenario"]
-    assert by_id["bob"][5:] == ["0", "2.5", "0", "5", "0", "5"]
-    assert by_id["carol"][3] == "exception" and set(by_id["carol"][5:]) == {"0"}
+    assert by_id["bob"][6:] == ["0", "2.5", "0", "5", "0", "5"]
+    assert by_id["carol"][3] == "exception" and set(by_id["carol"][6:]) == {"0"}
     hostile = rows[0]
-    assert len(hostile) == len(header) and hostile[6:] == [""] * 5  # checks it lacks are empty
+    assert len(hostile) == len(header) and hostile[7:] == [""] * 5  # checks it lacks are empty
     assert hostile[4].startswith("'=HYPERLINK")  # never a spreadsheet formula
     assert "\n" not in hostile[4] and len(hostile[4]) <= 1001
 
@@ -383,7 +383,7 @@ def test_junit_has_a_suite_per_student_and_a_case_per_check(tmp_path):
     assert suites["alice"].get("failures") == "0" and not suites["alice"].findall(".//failure")
     props = {e.get("name"): e.get("value") for e in bob.find("properties")}
     assert props == {"score": "12.5", "max_score": "45", "verdict": "ok", "rubric_hash": "f" * 64,
-                     "wblab_version": "0.1.0"}
+                     "wblab_version": "0.1.0", "isolation": ""}
     carol = suites["carol"]
     err = carol.find("testcase").find("error")
     assert err.get("type") == "exception" and "ZeroDivisionError" in err.get("message")
@@ -494,3 +494,20 @@ def test_clean_text_and_fmt_number():
     assert len(clipped) == 20 and clipped.endswith("[truncated]")
     assert [fmt_number(v) for v in (10.0, 7.5, 1 / 3, float("nan"), None, -0.0)] == \
         ["10", "7.5", "0.333333", "", "", "0"]
+
+
+def test_isolation_is_in_every_report(tmp_path):
+    """Issue 7: every report says which isolation the student's code ran under."""
+    import json as _json
+
+    from wblab.grade.reports import write_report
+    from wblab.grade.reports.student_report import summary_markdown
+
+    st = StudentResult("zoe", 10.0, 10.0, "ok", "ran to the end of every scenario", [],
+                       isolation="bubblewrap")
+    run_ = GradeRun("r", "r.toml", "f" * 64, 6, "0.1.0", [st])
+    for fmt, name in (("json", "r.json"), ("gradescope", "g.json"), ("csv", "r.csv"), ("junit", "r.xml")):
+        write_report(fmt, run_, tmp_path / name)
+        assert "bubblewrap" in (tmp_path / name).read_text(), fmt
+    assert "isolation: bubblewrap" in _json.loads((tmp_path / "g.json").read_text())["output"]
+    assert "**Isolation:** bubblewrap" in summary_markdown(st, {})

@@ -61,6 +61,7 @@ class Trajectory:
         """Write the exact header of ``CSV_HEADER`` and one row per loop period (SI units)."""
         data = np.column_stack([self.t, self.x, self.u, self.ref])
         try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
             with open(path, "w", newline="") as fh:
                 w = csv.writer(fh)
                 w.writerow(CSV_HEADER)

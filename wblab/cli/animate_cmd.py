@@ -97,11 +97,13 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> 
 
         play_trajectory(traj, p, fps, speed)
         return
-    write_animation(traj, out, p, fps, speed)
+    n = write_animation(traj, out, p, fps, speed)
+    typer.echo(f"wrote animation: {out} ({n} frames at {fps:g} fps, {speed:g}× speed)")
 
 
-def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -> None:
-    """Write ``traj`` as a GIF/MP4 with a progress bar (also used by ``simulate --animate``)."""
+def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -> int:
+    """Write ``traj`` as a GIF/MP4 with a progress bar on stderr (also used by ``simulate
+    --animate``); returns the number of frames. Prints nothing on stdout (``--json`` stays JSON)."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
@@ -118,7 +120,7 @@ def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -
             bar.update(task, completed=done, total=total)
 
         n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress)
-    typer.echo(f"wrote animation: {out} ({n} frames at {fps:g} fps, {speed:g}× speed)")
+    return n
 
 
 @friendly

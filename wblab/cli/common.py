@@ -26,6 +26,13 @@ def error_line(message: str) -> None:
     Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold red]error:[/] {message}")
 
 
+def warning_line(message: str) -> None:
+    """Print one warning line to stderr (the command goes on)."""
+    from rich.console import Console
+
+    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold yellow]warning:[/] {message}")
+
+
 def friendly(func: Callable) -> Callable:
     """Turn a :class:`WblabError` raised by a command into one line on stderr and exit status 2."""
 

@@ -65,7 +65,7 @@ def pd(
     tr: Optional[float] = typer.Option(None, "--tr", help="Rise time 10–90 % (s); default 0.8 when --wn is not given."),
     zeta: float = typer.Option(0.707, "--zeta", help="Damping ratio ζ."),
     loop: str = typer.Option("pitch", "--loop", help="pitch (b_θ) | roll (b_φ) | yaw (b_ψ via the inner loop)."),
-    amplitude: float = typer.Option(15.0, "--amplitude", help="Largest step the loop must take without saturating (°)."),
+    amplitude: float = typer.Option(30.0, "--amplitude", help="Largest step the loop must take without saturating (°); Lab 5's ±15° square wave steps by 30°."),
     limits: str = typer.Option("guide", "--limits", help=LIMITS_HELP),
     verify: bool = typer.Option(False, "--verify", help="Fly the guide's scenarios: predicted vs. linear model vs. nonlinear plant."),
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
@@ -93,13 +93,14 @@ def pd(
     b = {"pitch": p.b_theta, "roll": p.b_phi, "yaw": slc.yaw.b}[loop]
     design = pd_from_wn(loop, b, wn, zeta)
     u_max = {"pitch": slc.force_limit, "roll": slc.torque_limit, "yaw": slc.phi_max}[loop]
+    unit = {"pitch": "N of F̃", "roll": "N·m of τ", "yaw": "rad of roll command"}[loop]
     a = math.radians(amplitude)
     if design.kp * a > u_max * (1 + 1e-9):
         wn_max = math.sqrt(b * u_max / a)
         tr_min = wn_for_rise_time(1.0, zeta) / wn_max
         raise WblabError(
-            f"unreachable spec: a {amplitude:g}° {loop} step needs {design.kp * a:.3g} at the "
-            f"actuator, above the {limits} limit {u_max:.3g}; choose --wn ≤ {wn_max:.3g} "
+            f"unreachable spec: a {amplitude:g}° {loop} step needs {design.kp * a:.3g} {unit}, "
+            f"above the {limits} limit {u_max:.3g}; choose --wn ≤ {wn_max:.3g} "
             f"(--tr ≥ {tr_min:.3g} s) or a smaller --amplitude"
         )
     loops = {"pitch": slc.pitch, "roll": slc.roll, "yaw": slc.yaw, loop: design}

@@ -41,6 +41,7 @@ def mathscript(
                       setpoints="radians" if radians else "degrees",
                       source=str(gains) if gains else "design pid defaults")
     try:
+        out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text)
     except OSError as exc:
         raise WblabError(f"{out}: cannot write ({exc})") from None

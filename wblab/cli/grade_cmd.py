@@ -20,12 +20,12 @@ def register(app: typer.Typer) -> None:
 @friendly
 def grade(
     paths: Optional[List[Path]] = typer.Argument(None, help="Submission folders or files (a folder of folders grades a class)."),
-    rubric: Path = typer.Option(DEFAULT_RUBRIC, "--rubric", "-r", help="Rubric TOML (see rubrics/README.md)."),
+    rubric: Path = typer.Option(DEFAULT_RUBRIC, "--rubric", "-r", help="Rubric TOML (schema in docs/grading.md)."),
     jobs: int = typer.Option(0, "--jobs", "-j", help="Submissions graded in parallel (default: the number of cores)."),
     formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
     outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order."),
     report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
-    results_dir: Path = typer.Option(Path("wblab-results"), "--results-dir", help="Per-student results, written as each is known."),
+    results_dir: Optional[Path] = typer.Option(None, "--results-dir", help="Per-student results, written as each is known (default wblab-results/<rubric name>/)."),
     resume: bool = typer.Option(False, "--resume", help="Skip students whose submission, rubric and wblab version are unchanged."),
     isolation: str = typer.Option("auto", "--isolation", help="auto | bubblewrap | process (see docs/grading.md)."),
     gradescope: bool = typer.Option(False, "--gradescope", help="Gradescope mode: read /autograder/submission, write /autograder/results/results.json."),
@@ -42,9 +42,25 @@ def grade(
         raise WblabError(f"--isolation: expected auto, bubblewrap or process, got {isolation!r}")
     if jobs < 0:
         raise WblabError(f"--jobs: expected a positive number, got {jobs}")
+    from wblab.cli.common import warning_line
+    from wblab.grade.sandbox.isolation import bubblewrap_available
+
+    if isolation == "bubblewrap" and not bubblewrap_available():
+        raise WblabError("--isolation bubblewrap: bubblewrap is not usable here (install the "
+                         "'bubblewrap' package, or allow user namespaces); --isolation process "
+                         "runs the weaker fallback")
+    if isolation == "auto" and not bubblewrap_available():
+        warning_line("bubblewrap is not usable here: submissions run with the weaker process "
+                     "isolation (see docs/grading.md); every report says 'isolation: process'")
     if not rubric.exists():
         raise WblabError(f"--rubric: {rubric}: not found (give a rubric file, e.g. rubrics/lab6.toml)")
     rub = load_rubric(rubric)
+    if resume and report_dir is not None:
+        raise WblabError("--resume and --report-dir: the per-student pictures need every flight, "
+                         "so nothing could be skipped; run --report-dir without --resume")
+    if results_dir is None:
+        results_dir = Path("wblab-results") / rubric.stem
+    _same_rubric_or_empty(results_dir, rub)
     formats, outs = list(formats or []), list(outs or [])
     if gradescope:
         from wblab.grade.reports.gradescope import gradescope_paths
@@ -97,6 +113,21 @@ def grade(
     if report_dir is not None:
         c.print(f"wrote per-student reports: {report_dir}/")
     c.print(f"results: {results_dir}/summary.json")
+
+
+def _same_rubric_or_empty(results_dir: Path, rub) -> None:
+    """Refuse a results folder that holds another rubric's results (they would be overwritten)."""
+    import json
+
+    from wblab.errors import WblabError
+
+    try:
+        old = json.loads((results_dir / "summary.json").read_text())["rubric"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return
+    if old.get("name") != rub.name:
+        raise WblabError(f"--results-dir {results_dir}: holds results of another rubric "
+                         f"({old.get('name')!r}); give another folder")
 
 
 def _class_table(c, run) -> None:

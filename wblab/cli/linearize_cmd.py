@@ -83,7 +83,7 @@ def _poly_text(c) -> str:
         k = n - i
         s = "" if k == 0 else "s" if k == 1 else f"s^{k}"
         terms.append(f"{v:.5g}{('·' + s) if s else ''}" if (abs(v - 1) > 1e-12 or not s) else s)
-    return " + ".join(terms) or "0"
+    return (" + ".join(terms) or "0").replace("+ -", "− ")
 
 
 def _tf_text(tf) -> str:

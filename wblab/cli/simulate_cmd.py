@@ -64,6 +64,12 @@ def simulate(
 
     ctrl, name = make_controller(controller, p_ctrl, ts, gains, derivative,
                                  parse_gain_overrides(list(gain or [])))
+    unset = getattr(ctrl, "unset_gains", [])
+    if unset:
+        from wblab.cli.common import warning_line
+
+        warning_line(f"{controller} reads {', '.join(unset)} but no --gains or --gain set "
+                     f"{'it' if len(unset) == 1 else 'them'}: 0 is used")
     traj = run(
         ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
         theta_ref=th_sig, psi_ref=psi_sig, model=model, substeps=substeps, name=name,
@@ -126,6 +132,6 @@ def _print_summary(s: dict, out: Path | None, plot: Path | None, animate: Path |
         edges = s["steps"][axis]
         if edges:
             _metrics_table(c, edges, name)
-    for path, what in ((out, "trajectory"), (plot, "plot")):
+    for path, what in ((out, "trajectory"), (plot, "plot"), (animate, "animation")):
         if path:
             c.print(f"wrote {what}: {path}")

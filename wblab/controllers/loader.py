@@ -12,6 +12,13 @@ from pathlib import Path
 from wblab.errors import WblabError
 
 
+def contract_params(params) -> types.SimpleNamespace:
+    """What a student's ``Controller(params, ts)`` is given: the Appendix A values by name, with
+    attribute access (SPEC.md) — exactly what the grader's sandboxed child gives, so a controller
+    that runs under ``simulate`` runs the same under ``grade``."""
+    return types.SimpleNamespace(**params.values())
+
+
 def controller_path(spec: str | Path) -> Path:
     """The ``controller.py`` a ``--controller`` path names (a file, or a folder holding one)."""
     path = Path(spec)

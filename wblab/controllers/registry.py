@@ -45,11 +45,16 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
         from wblab.mathscript.wbrt import load_mathscript_controller
 
         slots = gain_slots(load_gains(gains_path)[0]) if gains_path is not None else [0.0] * 9
+        given = set(range(1, 10)) if gains_path is not None else set()
         for n, v in (gain_overrides or {}).items():
             slots[n - 1] = v
+            given.add(n)
         if not Path(spec).is_file():
             raise WblabError(f"--controller: {spec}: no such MathScript file")
-        return load_mathscript_controller(Path(spec), ts, slots), spec
+        ctrl = load_mathscript_controller(Path(spec), ts, slots)
+        ctrl.unset_gains = [f"Gain{n}" for n in range(1, 10)
+                            if f"Gain{n}" in ctrl.program.used and n not in given]
+        return ctrl, spec
     if gain_overrides:
         raise WblabError(f"--gain: only a MathScript (.m) controller has Gain1..Gain9, not {spec!r}")
     if gains_path is not None and spec not in ("pd", "slc", "pid"):
@@ -72,11 +77,11 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
             f"--controller: {spec!r} is neither a built-in controller ({', '.join(BUILTIN)}) "
             "nor an existing file or folder"
         )
-    from wblab.controllers.loader import load_controller_class
+    from wblab.controllers.loader import contract_params, load_controller_class
 
     cls = load_controller_class(path)
     try:
-        return cls(params, ts), str(path)
+        return cls(contract_params(params), ts), str(path)
     except Exception as exc:
         raise WblabError(
             f"{path}: Controller(params, ts) raised {type(exc).__name__}: {exc}"

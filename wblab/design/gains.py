@@ -104,6 +104,7 @@ def write_gains(path: Path | str, gains: Gains, design: dict[str, Any]) -> None:
     lines += ["", "[gains]"]
     lines += [f"{k} = {_toml_value(v)}  # {GAIN_DOCS[k]}" for k, v in gains.as_dict().items()]
     try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text("\n".join(lines) + "\n")
     except OSError as exc:
         raise WblabError(f"{path}: cannot write the gains file ({exc})") from None

@@ -191,6 +191,8 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
         message = "; ".join(f"{f.scen.name}: {f.ended}" for f in failed)
     else:
         verdict, message = "ok", "ran to the end of every scenario"
+    if sub.note:
+        message += f" (note: {sub.note})"
     result = StudentResult(
         id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
         verdict=verdict, message=message, checks=checks, kind=sub.kind,

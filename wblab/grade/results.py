@@ -11,7 +11,7 @@ VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 
 # Verdict kinds: "ok" when the code ran to the end of every scenario; else the kind of failure.
 STUDENT_VERDICTS = ("ok", "syntax_error", "import_error", "exception", "timeout", "memory",
-                    "bad_output", "killed", "output_limit", "no_submission", "infrastructure")
+                    "bad_output", "killed", "diverged", "no_submission", "infrastructure")
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ class Submission:
     hash: str
     problem: str | None = None
     gains: tuple[float, ...] | None = None  # MathScript Gain1…Gain9 from a gains.toml beside it
+    note: str | None = None  # something the student should know that is not a failure
 
 
 def content_hash(path: Path) -> str:
@@ -39,17 +40,28 @@ def content_hash(path: Path) -> str:
     return h.hexdigest()
 
 
-def _mathscript_gains(folder: Path) -> tuple[float, ...] | None:
+def _mathscript_gains(folder: Path, m_file: Path) -> tuple[tuple[float, ...] | None, str | None]:
+    """Gain1…Gain9 from ``gains.toml`` beside the .m, and a note when they will be 0."""
+    import re
+
     g = folder / "gains.toml"
-    if not g.is_file() or g.stat().st_size > 64 * 1024:
-        return None
+    try:
+        reads_gains = bool(re.search(rb"\bGain[1-9]\b", m_file.read_bytes()[: 1 << 20]))
+    except OSError:
+        reads_gains = False
+    if not g.is_file():
+        return None, ("the .m reads Gain1..Gain9 but there is no gains.toml beside it, so they are 0"
+                      if reads_gains else None)
+    if g.stat().st_size > 64 * 1024:
+        return None, "gains.toml is larger than 64 KiB and was ignored: Gain1..Gain9 are 0"
     from wblab.design.gains import load_gains
     from wblab.mathscript.exporter import gain_slots
 
     try:
-        return tuple(gain_slots(load_gains(g)[0]))
-    except WblabError:
-        return None
+        return tuple(gain_slots(load_gains(g)[0])), None
+    except WblabError as exc:
+        where = str(exc).replace(str(folder), "").lstrip("/")
+        return None, f"gains.toml could not be used ({where}): Gain1..Gain9 are 0"
 
 
 def _classify(sid: str, path: Path) -> Submission:
@@ -58,13 +70,16 @@ def _classify(sid: str, path: Path) -> Submission:
         if path.suffix == ".py":
             return Submission(sid, path, "python", digest)
         if path.suffix == ".m":
-            return Submission(sid, path, "mathscript", digest)
+            gains, note = _mathscript_gains(path.parent, path)
+            return Submission(sid, path, "mathscript", digest, gains=gains,
+                              note=note and note.replace("beside it", f"beside {path.name}"))
         return Submission(sid, path, "", digest, f"{path.name}: not a controller.py or a .m file")
     if (path / "controller.py").is_file():
         return Submission(sid, path, "python", digest)
     ms = sorted(p for p in path.glob("*.m") if p.is_file())
     if len(ms) == 1:
-        return Submission(sid, ms[0], "mathscript", digest, gains=_mathscript_gains(path))
+        gains, note = _mathscript_gains(path, ms[0])
+        return Submission(sid, ms[0], "mathscript", digest, gains=gains, note=note)
     if len(ms) > 1:
         return Submission(sid, path, "mathscript", digest,
                           f"several .m files ({', '.join(p.name for p in ms)}): submit one")

@@ -105,8 +105,10 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     suffix = path.suffix.lower()
     if suffix not in MOVIE_SUFFIXES:
         raise WblabError(f"--out: {path}: an animation must end in .gif or .mp4")
-    if not path.parent.is_dir():
-        raise WblabError(f"--out: {path}: the folder {path.parent} does not exist")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise WblabError(f"--out: {path}: cannot create its folder ({exc.strerror})") from None
     indices = _frames(traj, fps, speed)
     scene = WhirlybirdScene(params, file_figure(MOVIE_SIZE, MOVIE_DPI))
     sink = _gif_frames if suffix == ".gif" else _mp4_frames

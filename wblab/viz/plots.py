@@ -23,6 +23,8 @@ def save_figure(fig, path: Path | str) -> None:
     """Write ``fig`` to ``path`` (format from the suffix) and close it; I/O errors are one line."""
     plt = _figure_module()
     try:
+        if isinstance(path, (str, Path)):  # not a file object
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=100)
     except (OSError, ValueError) as exc:
         raise WblabError(f"{path}: cannot write the plot ({exc})") from None

@@ -39,7 +39,7 @@ from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
 from wblab.grade.results import GradeRun, StudentResult
 
-FIXED_COLUMNS = ("id", "score", "max_score", "verdict", "message")
+FIXED_COLUMNS = ("id", "score", "max_score", "verdict", "message", "isolation")
 CANVAS_COLUMNS = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
 POINTS_POSSIBLE = "    Points Possible"
 MAX_CELL = 1_000
@@ -90,7 +90,7 @@ def csv_text(run: GradeRun) -> str:
     for s in students:
         points = {(c.scenario, c.name): fmt_number(c.score) for c in s.checks}
         rows.append([_cell(s.id), fmt_number(s.score), fmt_number(s.max_score), _cell(s.verdict),
-                     _cell(s.message), *(points.get(key, "") for key, _ in columns)])
+                     _cell(s.message), _cell(s.isolation), *(points.get(key, "") for key, _ in columns)])
     return _csv_text(rows)
 
 

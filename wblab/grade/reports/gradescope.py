@@ -93,7 +93,8 @@ def summary_output(student: StudentResult) -> str:
                 f"{message}\nChecks that could not run score 0.")
     else:
         head = message
-    return clean_text(f"{head}\n{score}", MAX_OUTPUT, multiline=True)
+    iso = f"\nisolation: {clean_text(student.isolation, 20)}" if student.isolation else ""
+    return clean_text(f"{head}\n{score}{iso}", MAX_OUTPUT, multiline=True)
 
 
 def gradescope_results(student: StudentResult, *, stdout_visibility: str = "hidden",

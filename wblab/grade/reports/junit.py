@@ -70,6 +70,7 @@ def _suite(student: StudentResult, index: int, run: GradeRun) -> ET.Element:
     for name, value in (("score", fmt_number(student.score)),
                         ("max_score", fmt_number(student.max_score)),
                         ("verdict", _a(student.verdict)),
+                        ("isolation", _a(student.isolation)),
                         ("rubric_hash", _a(run.rubric_hash)),
                         ("wblab_version", _a(run.wblab_version))):
         ET.SubElement(props, "property", {"name": name, "value": value})

@@ -183,6 +183,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
     lines = [f"# wblab grade: {md(student.id, 200)}", "",
              f"- **Score:** {fmt_number(student.score)} / {fmt_number(student.max_score)}",
              f"- **Verdict:** {md(student.verdict, 40)}",
+             f"- **Isolation:** {md(student.isolation or 'none (nothing ran)', 40)}",
              f"- **Message:** {md(student.message, 2000)}", ""]
     if student.infrastructure_error:
         lines += ["> The grader failed on this submission (not the student's fault).", ""]
