@@ -144,3 +144,8 @@ def test_student_controllers_get_the_same_params_as_in_the_grader(tmp_path):
         "    def update(self, t, state, ref):\n"
         "        return 50, 50\n")
     assert_one_line_error(run("simulate", "--controller", f, "--duration", "0.1"), "b_theta")
+
+
+def test_signal_syntax_reads_right_in_help():
+    out = run("simulate", "--help").stdout
+    assert "square:AMP:HZ" in " ".join(out.split()) and "\U0001f170" not in out  # no 🅰 emoji

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 
 from wblab.errors import WblabError
 
+# AMP/HZ rather than A/F: rich (typer's help) renders ":A:" as an emoji.
 SYNTAX_HELP = (
-    "Reference syntax, in degrees: A | const:A | step:A@T[:OFF] | square:A:F[:OFF] | "
-    "sine:A:F[:OFF] | sawtooth:A:F[:OFF] (A amplitude °, T s, F Hz, OFF offset °), "
+    "Reference syntax, in degrees: AMP | const:AMP | step:AMP@T[:OFF] | square:AMP:HZ[:OFF] | "
+    "sine:AMP:HZ[:OFF] | sawtooth:AMP:HZ[:OFF] (AMP amplitude °, T s, HZ frequency, OFF offset °), "
     "e.g. step:20@1, square:15:0.02."
 )
 
@@ -104,7 +105,7 @@ def parse_signal(text: str, where: str = "reference") -> Signal:
         amp_at, _, off = rest.partition(":")
         amp, at, t0 = amp_at.partition("@")
         if not at:
-            raise WblabError(f"{where}: a step needs its time, as step:A@T, in {s!r}")
+            raise WblabError(f"{where}: a step needs its time, as step:AMP@T, in {s!r}")
         time = _num(t0, "the step time", s, where)
         if time < 0:
             raise WblabError(f"{where}: the step time in {s!r} must not be negative")
@@ -117,7 +118,7 @@ def parse_signal(text: str, where: str = "reference") -> Signal:
         )
     parts = rest.split(":")
     if len(parts) not in (2, 3):
-        raise WblabError(f"{where}: {kind} takes A:F[:OFF], got {s!r}. {SYNTAX_HELP}")
+        raise WblabError(f"{where}: {kind} takes AMP:HZ[:OFF], got {s!r}. {SYNTAX_HELP}")
     amp = _num(parts[0], "the amplitude", s, where)
     freq = _num(parts[1], "the frequency", s, where)
     if freq <= 0:
