@@ -149,3 +149,15 @@ def test_student_controllers_get_the_same_params_as_in_the_grader(tmp_path):
 def test_signal_syntax_reads_right_in_help():
     out = run("simulate", "--help").stdout
     assert "square:AMP:HZ" in " ".join(out.split()) and "\U0001f170" not in out  # no 🅰 emoji
+
+
+def test_sensor_noise_is_seeded(tmp_path):
+    def final(*extra):
+        return json.loads(run("simulate", "--controller", "pid", "--theta-ref", "step:10@0.5",
+                              "--duration", "2", "--json", *extra).stdout)["final_deg"]
+
+    a, b = final("--noise", "0.1,1", "--seed", "3"), final("--noise", "0.1,1", "--seed", "3")
+    c, clean = final("--noise", "0.1,1", "--seed", "4"), final()
+    assert a == b and a != c and a != clean
+    assert_one_line_error(run("simulate", "--noise", "0.1"), "--noise")
+    assert_one_line_error(run("simulate", "--noise", "-1,0"), "--noise")

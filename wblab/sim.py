@@ -5,8 +5,7 @@ state and the references, its PWM is held over the period, and the plant moves o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Protocol, Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 
@@ -14,6 +13,7 @@ from wblab.dynamics import State
 from wblab.errors import WblabError
 from wblab.params import Params
 from wblab.plant import Plant, clip_pwm
+from wblab.sensors import SensorSpec, Sensors
 from wblab.signals import Signal, constant
 from wblab.trajectory import Trajectory
 
@@ -66,25 +66,6 @@ def _short(v) -> str:
     return s if len(s) <= 60 else s[:57] + "..."
 
 
-@dataclass(frozen=True)
-class GaussianSensor:
-    """Encoder readings with zero-mean Gaussian noise (σ on angles in rad, on rates in rad/s),
-    drawn from a generator seeded once, so a run is reproducible."""
-
-    sigma_angle: float = 0.0
-    sigma_rate: float = 0.0
-    seed: int = 0
-
-    def make(self) -> Callable[[float, State], tuple[float, ...]]:
-        rng = np.random.default_rng(self.seed)
-        sig = np.array([self.sigma_angle] * 3 + [self.sigma_rate] * 3)
-
-        def measure(t: float, x: State) -> tuple[float, ...]:
-            return tuple((np.asarray(x) + sig * rng.standard_normal(6)).tolist())
-
-        return measure
-
-
 def simulate(
     controller: ControllerLike,
     params: Params,
@@ -96,7 +77,7 @@ def simulate(
     psi_ref: Signal | None = None,
     model: str = "full",
     substeps: int = 1,
-    sensor: GaussianSensor | None = None,
+    noise: SensorSpec | None = None,
     name: str = "controller",
     seed: int = 0,
 ) -> Trajectory:
@@ -104,6 +85,8 @@ def simulate(
 
     The controller is called at t_k = k·Ts for k = 0 … round(duration/Ts), each command held over
     one period (zero-order hold, as the hardware does) and clipped to [0, 100] by the plant.
+    ``noise`` adds Gaussian encoder noise; a controller with ``needs_imu`` (a MathScript node)
+    also gets the IMU through ``observe_imu`` before each ``update``. ``seed`` seeds both.
     """
     if not (duration > 0 and math.isfinite(duration)):
         raise WblabError(f"--duration: expected a positive number of seconds, got {duration!r}")
@@ -115,7 +98,10 @@ def simulate(
     x: State = tuple(float(v) for v in (x0 if x0 is not None else (0.0,) * 6))  # type: ignore
     if len(x) != 6:
         raise WblabError(f"--x0: expected six numbers (φ, θ, ψ, φ̇, θ̇, ψ̇), got {len(x)}")
-    measure = sensor.make() if sensor else None
+    imu = bool(getattr(controller, "needs_imu", False))
+    spec = noise or SensorSpec()
+    sensors = Sensors(SensorSpec(spec.sigma_angle, spec.sigma_rate, imu), plant, seed)
+    forces = (0.0, 0.0)
     n = int(round(duration / ts)) + 1
     t_arr = np.arange(n) * ts
     xs = np.empty((n, 6))
@@ -123,22 +109,12 @@ def simulate(
     cmds = np.empty((n, 2))
     refs = np.empty((n, 2))
     update = controller.update
-    # A MathScript node also reads the IMU: rate gyros with Appendix A's σ_gyro, and the
-    # accelerometers' specific force from the plant's accelerations under the held command.
-    imu = getattr(controller, "needs_imu", False)
-    if imu:
-        from wblab.imu import body_rates, specific_force
-
-        gyro_rng = np.random.default_rng(seed)
-        forces = (0.0, 0.0)
     for k in range(n):
         t = float(t_arr[k])
         ref = (theta_ref(t), psi_ref(t))
-        seen = measure(t, x) if measure else x
+        seen = sensors.encoders(x)
         if imu:
-            qdd = plant.derivative(x, *forces)[3:]
-            gyro = np.asarray(body_rates(x)) + params.sigma_gyro * gyro_rng.standard_normal(3)
-            controller.observe_imu(tuple(gyro.tolist()), specific_force(params, x, qdd))
+            controller.observe_imu(*sensors.imu(x, forces))
         try:
             out = update(t, seen, ref)
         except Exception as exc:  # any failure of the controller's own code

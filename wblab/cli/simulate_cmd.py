@@ -44,6 +44,8 @@ def simulate(
     duration: float = typer.Option(10.0, "--duration", help="Simulated time (s)."),
     ts: float = typer.Option(0.01, "--ts", help="Loop period (s); the hardware default is 0.01."),
     substeps: int = typer.Option(1, "--substeps", help="RK4 steps per loop period."),
+    noise: Optional[str] = typer.Option(None, "--noise", help="Encoder noise σ as ANGLE,RATE in degrees and degrees/s (default none)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the sensor noise (encoders and the IMU's gyros)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the run as CSV (SI units)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of angles and PWM."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Also write the 3D animation (.gif or .mp4)."),
@@ -58,6 +60,7 @@ def simulate(
     positive(duration, "--duration")
     positive(ts, "--ts")
     th_sig, psi_sig = parse_signal(theta_ref, "--theta-ref"), parse_signal(psi_ref, "--psi-ref")
+    spec = _noise(noise)
     p = load_params(params_file)
     p_ctrl = load_params(controller_params) if controller_params else p
     from wblab.controllers.registry import parse_gain_overrides
@@ -73,6 +76,7 @@ def simulate(
     traj = run(
         ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
         theta_ref=th_sig, psi_ref=psi_sig, model=model, substeps=substeps, name=name,
+        noise=spec, seed=seed,
     )
     if out:
         traj.write_csv(out)
@@ -89,6 +93,21 @@ def simulate(
         print_json(summary)
         return
     _print_summary(summary, out, plot, animate)
+
+
+def _noise(text: str | None):
+    import math
+
+    from wblab.cli.common import parse_numbers
+    from wblab.errors import WblabError
+    from wblab.sensors import SensorSpec
+
+    if text is None:
+        return None
+    angle, rate = parse_numbers(text, 2, "--noise", "σ of angles in °, σ of rates in °/s")
+    if angle < 0 or rate < 0:
+        raise WblabError(f"--noise: σ cannot be negative, got {text!r}")
+    return SensorSpec(math.radians(angle), math.radians(rate))
 
 
 def _metrics_table(c, edges: list[dict], name: str) -> None:

@@ -19,8 +19,8 @@ from wblab.grade.checks import score_check
 from wblab.grade.results import StudentResult
 from wblab.grade.rubric import Rubric, Scenario
 from wblab.grade.submissions import Submission
-from wblab.imu import body_rates, specific_force
 from wblab.plant import Plant, clip_pwm
+from wblab.sensors import SensorSpec, Sensors
 from wblab.trajectory import Trajectory
 
 
@@ -37,7 +37,7 @@ class _Flight:
 
     scen: Scenario
     plant: Plant
-    rng: np.random.Generator
+    sensors: Sensors
     n: int
     x: State
     t: np.ndarray
@@ -49,7 +49,6 @@ class _Flight:
     ended: str | None = None
     kind: str | None = None  # verdict kind of what ended it
     nonfinite: bool = False
-    imu: bool = True  # only a MathScript node reads the IMU; a Python controller gets zeros
 
     @property
     def active(self) -> bool:
@@ -58,21 +57,10 @@ class _Flight:
     def observation(self) -> list[float]:
         s = self.scen
         t = float(self.t[self.k])
-        x = self.x
-        noise_a, noise_r = s.noise_angle, s.noise_rate
-        if noise_a or noise_r:
-            e = self.rng.standard_normal(6)
-            seen = [x[i] + (noise_a if i < 3 else noise_r) * e[i] for i in range(6)]
-        else:
-            seen = list(x)
-        if not self.imu:
-            return [t, *seen, s.theta_ref(t), s.psi_ref(t), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-        qdd = self.plant.derivative(x, *self.forces)[3:]
-        gyro = body_rates(x)
-        sg = s.plant.sigma_gyro
-        if sg:
-            gyro = tuple(g + sg * v for g, v in zip(gyro, self.rng.standard_normal(3)))
-        accel = specific_force(s.plant, x, qdd)
+        seen = self.sensors.encoders(self.x)
+        # Only a MathScript node reads the IMU; a Python controller's fields stay zero.
+        gyro, accel = (self.sensors.imu(self.x, self.forces) if self.sensors.spec.imu
+                       else ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
         return [t, *seen, s.theta_ref(t), s.psi_ref(t), *gyro, *accel]
 
     def apply(self, out, ts: float) -> None:
@@ -104,9 +92,10 @@ class _Flight:
 
 def _flight(scen: Scenario, seed: int, imu: bool) -> _Flight:
     n = int(round(scen.duration / scen.ts)) + 1
-    return _Flight(scen, Plant(scen.plant, scen.model, scen.substeps), np.random.default_rng(seed),
-                   n, tuple(scen.x0), np.arange(n) * scen.ts, np.zeros((n, 6)), np.zeros((n, 2)),
-                   np.zeros((n, 2)), imu=imu)
+    plant = Plant(scen.plant, scen.model, scen.substeps)
+    sensors = Sensors(SensorSpec(scen.noise_angle, scen.noise_rate, imu), plant, seed)
+    return _Flight(scen, plant, sensors, n, tuple(scen.x0), np.arange(n) * scen.ts,
+                   np.zeros((n, 6)), np.zeros((n, 2)), np.zeros((n, 2)))
 
 
 def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: float, isolation: str,
