@@ -5,7 +5,8 @@ from __future__ import annotations
 import typer
 
 from wblab import __version__
-from wblab.cli import animate_cmd, check_cmd, design_cmd, export_cmd, grade_cmd, linearize_cmd, params_cmd, simulate_cmd
+from wblab.cli import (animate_cmd, check_cmd, design_cmd, export_cmd, grade_cmd, linearize_cmd,
+                       params_cmd, simulate_cmd)
 from wblab.cli.common import STATE
 
 app = typer.Typer(
@@ -33,7 +34,9 @@ def _root(
     STATE["debug"] = debug
 
 
-for module in (params_cmd, simulate_cmd, linearize_cmd, design_cmd, animate_cmd, export_cmd, grade_cmd, check_cmd):
+# The order of `wblab --help`: the labs' order, then grading.
+for module in (animate_cmd, params_cmd, simulate_cmd, linearize_cmd, design_cmd, export_cmd, grade_cmd,
+               check_cmd):
     module.register(app)
 
 

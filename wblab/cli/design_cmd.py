@@ -36,6 +36,10 @@ def _slc_options():
         zeta_psi=typer.Option(0.707, "--zeta-psi", help="Yaw damping ratio ζ_ψ."),
         limits=typer.Option("guide", "--limits", help=LIMITS_HELP),
         min_separation=typer.Option(5.0, "--min-separation", help="Warn when ω_n,φ/ω_n,ψ is below this."),
+        verify=typer.Option(False, "--verify", help="Fly the guide's scenarios: predicted vs. linear model vs. nonlinear plant."),
+        params_file=typer.Option(None, "--params", help=PARAMS_HELP),
+        as_json=typer.Option(False, "--json", help="Print one JSON object."),
+        out=typer.Option(None, "--out", "-o", help=OUT_HELP),
     )
 
 
@@ -67,10 +71,8 @@ def pd(
     loop: str = typer.Option("pitch", "--loop", help="pitch (b_θ) | roll (b_φ) | yaw (b_ψ via the inner loop)."),
     amplitude: float = typer.Option(30.0, "--amplitude", help="Largest step the loop must take without saturating (°); Lab 5's ±15° square wave steps by 30°."),
     limits: str = typer.Option("guide", "--limits", help=LIMITS_HELP),
-    verify: bool = typer.Option(False, "--verify", help="Fly the guide's scenarios: predicted vs. linear model vs. nonlinear plant."),
-    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help=OUT_HELP),
+    verify: bool = _O["verify"], params_file: Optional[Path] = _O["params_file"],
+    as_json: bool = _O["as_json"], out: Optional[Path] = _O["out"],
 ) -> None:
     """Lab 5: PD on b/s² with feedback linearization, k_P = ω_n²/b, k_D = 2ζω_n/b."""
     from wblab.design.gains import write_gains
@@ -144,10 +146,8 @@ def slc(
     a_phi: float = _O["a_phi"], zeta_phi: float = _O["zeta_phi"],
     a_psi: float = _O["a_psi"], zeta_psi: float = _O["zeta_psi"],
     limits: str = _O["limits"], min_separation: float = _O["min_separation"],
-    verify: bool = typer.Option(False, "--verify", help="Fly the guide's scenarios: predicted vs. linear model vs. nonlinear plant."),
-    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help=OUT_HELP),
+    verify: bool = _O["verify"], params_file: Optional[Path] = _O["params_file"],
+    as_json: bool = _O["as_json"], out: Optional[Path] = _O["out"],
 ) -> None:
     """Lab 6: saturation-limited gains by successive loop closure (pitch; roll inner, yaw outer)."""
     from wblab.design.gains import write_gains
@@ -185,10 +185,8 @@ def pid(
     zeta_floor: float = typer.Option(0.6, "--zeta-floor", help="Smallest damping ratio any closed-loop pole may have."),
     max_overshoot: float = typer.Option(10.0, "--max-overshoot", help="Largest overshoot (%) of the closed-loop step, eq. 7.1."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Draw both root loci (PNG) with the chosen gains."),
-    verify: bool = typer.Option(False, "--verify", help="Fly the guide's scenarios: predicted vs. linear model vs. nonlinear plant."),
-    params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help=OUT_HELP),
+    verify: bool = _O["verify"], params_file: Optional[Path] = _O["params_file"],
+    as_json: bool = _O["as_json"], out: Optional[Path] = _O["out"],
 ) -> None:
     """Lab 7: the Lab 6 gains plus integrators on pitch and yaw, chosen on the root locus of
     1 + k_I·b/(s(s² + b k_D s + b k_P)) = 0."""
