@@ -32,8 +32,10 @@ _FLY_HELP = (
 
 
 def register(app: typer.Typer) -> None:
-    app.command("animate", help=_ANIMATE_HELP)(animate)
-    app.command("fly", help=_FLY_HELP)(fly)
+    app.command("animate", help=_ANIMATE_HELP,
+                short_help="Lab 1: draw the 3D whirlybird in a pose, or animate a run (PNG/GIF/MP4).")(animate)
+    app.command("fly", help=_FLY_HELP,
+                short_help="Lab 2: fly it live with F and τ sliders in a window.")(fly)
 
 
 @friendly

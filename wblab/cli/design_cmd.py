@@ -17,7 +17,7 @@ OUT_HELP = "Write a gains file (TOML) that simulate, the controllers and export 
 
 
 def register(app: typer.Typer) -> None:
-    sub = typer.Typer(help="Choose gains: pd (Lab 5), slc (Lab 6), pid (Lab 7).",
+    sub = typer.Typer(help="Labs 5–7: choose gains — pd (Lab 5), slc (Lab 6), pid (Lab 7).",
                       no_args_is_help=True)
     sub.command("pd")(pd)
     sub.command("slc")(slc)

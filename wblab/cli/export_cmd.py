@@ -12,7 +12,7 @@ from wblab.cli.params_cmd import PARAMS_HELP
 
 
 def register(app: typer.Typer) -> None:
-    sub = typer.Typer(help="Export a design for the hardware.", no_args_is_help=True)
+    sub = typer.Typer(help="Lab 7: the PID controller as MathScript text for the hardware.", no_args_is_help=True)
     sub.command("mathscript")(mathscript)
     app.add_typer(sub, name="export")
 

@@ -22,8 +22,10 @@ def linearize(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Design models (eqs. 4.4–4.5, 4.10–4.12), their transfer functions, and the full model's
-    Jacobian at the same equilibrium (state φ, θ, ψ, φ̇, θ̇, ψ̇; inputs F, τ)."""
+    """Lab 4: design models beside the full plant's numerical Jacobian.
+
+    The longitudinal and lateral models (eqs. 4.4–4.5, 4.10–4.12), their transfer functions, and
+    the full model's Jacobian at the same equilibrium (state φ, θ, ψ, φ̇, θ̇, ψ̇; inputs F, τ)."""
     from wblab.design_models import linearize as lin_fn
     from wblab.design_models import transfer_functions
     from wblab.errors import WblabError

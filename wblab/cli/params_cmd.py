@@ -21,7 +21,7 @@ def params(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
-    """Show the physical parameters and the derived quantities (F_e, PWM_e, b_θ, b_φ, b_ψ, limits)."""
+    """Appendix A (or a parameter file) and the derived quantities (F_e, PWM_e, b_θ, b_φ, b_ψ, limits)."""
     from wblab.params import UNITS, load_params
 
     p = load_params(params_file)

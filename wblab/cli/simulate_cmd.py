@@ -18,7 +18,7 @@ def register(app: typer.Typer) -> None:
 
 
 _HELP = (
-    "Simulate the whirlybird in closed loop at the loop rate and print a summary.\n\n"
+    "Labs 2–7: fly a controller on the plant at the loop rate; summary, step metrics, CSV, plots.\n\n"
     + SYNTAX_HELP
     + "\n\nExample: wblab simulate --controller open-loop --duration 5 --plot run.png"
 )
