@@ -184,7 +184,9 @@ class Controller:
 @pytest.mark.parametrize("isolation", [
     pytest.param("bubblewrap", marks=pytest.mark.skipif(not bubblewrap_available(),
                                                         reason="bubblewrap is not usable here")),
-    "process"])
+    pytest.param("process", marks=pytest.mark.skipif(
+        os.geteuid() != 0, reason="the process fallback keeps 0600 files away only when the grader "
+                                  "runs as root and can drop the child to another uid (docs/grading.md)"))])
 def test_a_hostile_classmate_moves_no_grade_and_reads_no_secret(tmp_path, monkeypatch, isolation):
     secret_rubric = tmp_path / "rubrics" / "lab6.toml"
     secret_rubric.parent.mkdir()
