@@ -49,9 +49,6 @@ def grade(
         raise WblabError("--isolation bubblewrap: bubblewrap is not usable here (install the "
                          "'bubblewrap' package, or allow user namespaces); --isolation process "
                          "runs the weaker fallback")
-    if isolation == "auto" and not bubblewrap_available():
-        warning_line("bubblewrap is not usable here: submissions run with the weaker process "
-                     "isolation (see docs/grading.md); every report says 'isolation: process'")
     if not rubric.exists():
         raise WblabError(f"--rubric: {rubric}: not found (give a rubric file, e.g. rubrics/lab6.toml)")
     rub = load_rubric(rubric)
@@ -84,6 +81,9 @@ def grade(
 
         # Gradescope hands over one student's files: grade the first submission found there.
         subs = [replace(subs[0], id="submission")]
+    if isolation == "auto" and not bubblewrap_available():
+        warning_line("bubblewrap is not usable here: submissions run with the weaker process "
+                     "isolation (see docs/grading.md); every report says 'isolation: process'")
     c = console()
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 

@@ -32,7 +32,11 @@ PYTHON_FLAGS = ("-s", "-B", "-u")
 
 
 def python_executable() -> str:
-    """The interpreter the sandbox runs (the grader's own, links resolved)."""
+    """The interpreter the sandbox runs: the grader's own. In a virtual environment its path is
+    kept as it is (a link into the base installation): Python finds the venv, and with it the
+    packages a student may import (numpy, lark for MathScript), from the link's own folder."""
+    if sys.prefix != sys.base_prefix:
+        return os.path.abspath(sys.executable)
     return os.path.realpath(sys.executable)
 
 
@@ -131,6 +135,9 @@ def bwrap_argv(private: Path, setup: dict, *, tmp_bytes: int, need_wblab: bool,
     for k, v in sandbox_env(BOX_TMP).items():
         args += ["--setenv", k, v]
     args += _system_binds()
+    # The private /tmp first: a bind below it (a venv in /tmp) must land on top of it, not under.
+    # A size-bounded tmpfs: it is RAM, which RLIMIT_AS does not count.
+    args += ["--perms", "1777", "--size", str(int(tmp_bytes)), "--tmpfs", BOX_TMP]
     made: set[str] = set()
     binds = python_roots()
     if need_wblab:
@@ -140,8 +147,6 @@ def bwrap_argv(private: Path, setup: dict, *, tmp_bytes: int, need_wblab: bool,
     for root in binds:
         args += _bind_with_parents(root, root, made)
     args += ["--proc", "/proc", "--dev", "/dev", "--remount-ro", "/dev",
-             # a size-bounded tmpfs: it is RAM, which RLIMIT_AS does not count
-             "--perms", "1777", "--size", str(int(tmp_bytes)), "--tmpfs", BOX_TMP,
              "--ro-bind", str(RUNNER_DIR), BOX_RUNNER,
              "--ro-bind", str(private / "submission"), BOX_SUBMISSION,
              "--chdir", BOX_TMP, "--"]
