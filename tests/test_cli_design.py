@@ -88,6 +88,7 @@ def test_bad_design_input(args, needle):
         ("[gains]\nkp_theta = 1\nkd_theta = 1\nkp_phi = 1\nkd_phi = 1\nkp_psi = 1\nkd_psi = 1\nkq = 2\n",
          "unknown gain 'kq'"),
         ("[gain]\n", "unknown table"),
+        ("kp_theta = 1\n", "unknown key 'kp_theta'"),
         ("[gains]\nkp_theta = 'x'\n", "finite number"),
     ],
 )

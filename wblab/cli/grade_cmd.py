@@ -25,7 +25,7 @@ def grade(
     formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
     outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order."),
     report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
-    results_dir: Optional[Path] = typer.Option(None, "--results-dir", help="Per-student results, written as each is known (default wblab-results/<rubric name>/)."),
+    results_dir: Optional[Path] = typer.Option(None, "--results-dir", help="Per-student results, written as each is known (default wblab-results/<rubric file name without .toml>/)."),
     resume: bool = typer.Option(False, "--resume", help="Skip students whose submission, rubric and wblab version are unchanged."),
     isolation: str = typer.Option("auto", "--isolation", help="auto | bubblewrap | process (see docs/grading.md)."),
     gradescope: bool = typer.Option(False, "--gradescope", help="Gradescope mode: read /autograder/submission, write /autograder/results/results.json."),
@@ -125,7 +125,7 @@ def _same_rubric_or_empty(results_dir: Path, rub) -> None:
         old = json.loads((results_dir / "summary.json").read_text())["rubric"]
     except (OSError, ValueError, KeyError, TypeError):
         return
-    if old.get("name") != rub.name:
+    if old.get("name") != rub.name or Path(str(old.get("path", ""))).name != Path(rub.path).name:
         raise WblabError(f"--results-dir {results_dir}: holds results of another rubric "
                          f"({old.get('name')!r}); give another folder")
 

@@ -76,7 +76,9 @@ def load_gains(path: Path | str) -> tuple[Gains, dict[str, Any]]:
     data = read_toml(path, "gains file")
     unknown = sorted(set(data) - {"gains", "design", "wblab"})
     if unknown:
-        raise WblabError(f"{path}: unknown table '{unknown[0]}'; expected [gains] and [design]")
+        what = "table" if isinstance(data[unknown[0]], dict) else "key"
+        raise WblabError(f"{path}: unknown {what} '{unknown[0]}' at the top level; gains go in a "
+                         "[gains] table (and the design inputs in [design])")
     if not isinstance(data.get("gains"), dict):
         raise WblabError(f"{path}: no [gains] table")
     return gains_from_mapping(data["gains"], str(path)), dict(data.get("design", {}))
