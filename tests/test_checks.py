@@ -110,3 +110,23 @@ def test_not_reached_and_unflown_checks_score_zero():
     fin = score_check(_check("finite"), scen, traj, ended="non-finite PWM (nan, 0)", nonfinite=True)
     assert not fin.passed and "not finite" in fin.message
     assert score_check(_check("finite"), scen, traj).passed
+
+
+def test_shape_of_a_step_that_never_arrived_is_not_measured():
+    traj, scen = _traj(lambda t: 0 * t), _scenario()  # never moves
+    for metric, bound in (("overshoot", 10.0), ("damping", 0.6), ("settling_time", 4.0)):
+        r = score_check(_check(metric, bound), scen, traj)
+        assert r.measured is None and r.score == 0 and "never reached 90 %" in r.message
+
+
+def test_requirements_gate_the_hygiene_points():
+    from wblab.grade.checks import apply_requirements
+
+    traj, scen = _traj(lambda t: 0 * t), _scenario()
+    rise = _check("rise_time", 1.0, name="rise")
+    pwm = _check("pwm_limits", name="pwm", requires=("rise",))
+    res = apply_requirements([rise, pwm], [score_check(c, scen, traj) for c in (rise, pwm)])
+    assert not res[0].passed and res[1].score == 0 and "needs 'rise'" in res[1].message
+    good = _traj(_second_order(0.7))
+    res = apply_requirements([rise, pwm], [score_check(c, scen, good) for c in (rise, pwm)])
+    assert res[0].passed and res[1].passed and res[1].score == 10

@@ -244,3 +244,16 @@ def test_a_mathscript_submission_without_its_gains_is_told_so(tmp_path):
     _grade(tmp_path / "class", "--rubric", LAB6, "--results-dir", tmp_path / "res", "-f", "json", "-o", out)
     s = _students(out)["ivan"]
     assert "no gains.toml" in s["message"] and s["score"] < 100
+
+
+def test_a_controller_that_does_nothing_earns_nothing(tmp_path):
+    d = tmp_path / "class" / "idle"
+    d.mkdir(parents=True)
+    (d / "controller.py").write_text(
+        "class Controller:\n    def __init__(self, p, ts): pass\n"
+        "    def update(self, t, state, ref): return 0.0, 0.0\n")
+    for lab in ("lab3", "lab5", "lab6", "lab7"):
+        out = tmp_path / f"{lab}.json"
+        _grade(tmp_path / "class", "--rubric", ROOT / "rubrics" / f"{lab}.toml",
+               "--results-dir", tmp_path / lab, "-f", "json", "-o", out)
+        assert _students(out)["idle"]["score"] == 0, lab

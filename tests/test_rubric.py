@@ -61,6 +61,10 @@ BAD = [
     (('duration = 5.0', 'duration = 5.0\nx0 = [1, 2]'), "scenario[0].x0"),
     (('points = 10', 'points = 10\nwindow = [4, 9]'), "check[0].window"),
     (('lab = 6', 'lab = 6\n[limits]\nwall_total = -1'), "limits.wall_total"),
+    (('points = 10', 'points = 10\nrequires = ["nope"]'), "check[0].requires"),
+    (('points = 10', 'points = 10\nrequires = 3'), "check[0].requires"),
+    (('duration = 5.0', 'duration = 5e7'), "loop periods"),
+    (('duration = 5.0', 'duration = 5.0\nstops = { theta = [10, -10] }'), "scenario[0].stops"),
 ]
 
 
@@ -74,6 +78,16 @@ def test_bad_rubrics_are_one_clear_line(tmp_path, edit, needle):
         load_rubric(f)
     msg = str(e.value)
     assert needle in msg and str(f) in msg and "\n" not in msg
+
+
+def test_stops_reach_the_plant(tmp_path):
+    import math
+
+    f = tmp_path / "r.toml"
+    f.write_text(GOOD.replace('lab = 6', 'lab = 6\nstops = { theta = [-45, 80] }'))
+    r = load_rubric(f)
+    assert r.scenarios[0].plant.stop_theta == pytest.approx((math.radians(-45), math.radians(80)))
+    assert r.controller_params.stop_theta is None
 
 
 def test_duplicate_names(tmp_path):

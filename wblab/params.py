@@ -183,7 +183,8 @@ def _validate(p: Params, where: str) -> None:
         )
 
 
-def _parse_stops(table: Any, where: str) -> dict[str, tuple[float, float]]:
+def parse_stops(table: Any, where: str) -> dict[str, tuple[float, float]]:
+    """A ``stops`` table {axis: [low, high] in degrees} as Params fields ``stop_<axis>`` in rad."""
     if not isinstance(table, Mapping):
         raise WblabError(f"{where}: [stops] must be a table, e.g. theta = [-40, 40] (degrees)")
     out: dict[str, tuple[float, float]] = {}
@@ -215,7 +216,7 @@ def params_from_mapping(data: Mapping[str, Any], where: str = "parameters") -> P
                 raise WblabError(f"{where}: 'name' must be a string, got {value!r}")
             kw["name"] = value
         elif key == "stops":
-            kw.update(_parse_stops(value, where))
+            kw.update(parse_stops(value, where))
         else:
             known = ", ".join(list(APPENDIX_A) + ["name", "stops"])
             raise WblabError(f"{where}: unknown key '{key}'; expected one of {known}")

@@ -12,6 +12,15 @@ from wblab.grade.rubric import METRICS, Check, Scenario
 from wblab.metrics import edge_metrics
 from wblab.trajectory import Trajectory
 
+_NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
+
+
+def _with_reason(m, reason: str):
+    from dataclasses import replace
+
+    return replace(m, notes=(reason,) + tuple(m.notes))
+
+
 _STEP_FIELD = {"rise_time": "rise_time", "overshoot": "overshoot_pct", "damping": "zeta",
                "settling_time": "settling_time", "steady_state_error": "steady_state_error"}
 
@@ -37,6 +46,12 @@ def _step_value(traj: Trajectory, check: Check, scen: Scenario) -> tuple[float |
     vals = []
     for m in ms:
         v = getattr(m, key)
+        # Overshoot, damping and settling describe a step that arrived: a response that never
+        # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
+        # "0 % overshoot" would give a do-nothing controller the points.
+        if check.metric in _NEEDS_ARRIVAL and not m.reached_90:
+            m = _with_reason(m, "the response never reached 90 % of the step")
+            v = None
         if check.metric == "steady_state_error" and v is not None:
             v = abs(math.degrees(v))
         vals.append((v, m))
@@ -142,3 +157,21 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
             msg += f"; partial credit {100 * frac:.0f} %"
     return CheckResult(score=round(check.points * frac, 6), passed=passed, measured=value,
                        edge_time=edge_time, message=msg, **base)
+
+
+def apply_requirements(checks, results: list[CheckResult]) -> list[CheckResult]:
+    """A check whose ``requires`` did not all pass scores 0: hygiene points (PWM in range, roll
+    bounded, no overshoot) are earned by a controller that also does the job, not by one that
+    does nothing."""
+    from dataclasses import replace
+
+    passed = {(r.scenario, r.name): r.passed for r in results}
+    out = []
+    for c, r in zip(checks, results):
+        missing = [n for n in c.requires if not passed.get((c.scenario, n), False)]
+        if missing and (r.passed or r.score > 0):
+            r = replace(r, score=0.0, passed=False,
+                        message=f"not scored: needs {', '.join(repr(n) for n in missing)} to pass "
+                                f"first ({r.message})")
+        out.append(r)
+    return out

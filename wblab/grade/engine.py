@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wblab.dynamics import State
-from wblab.grade.checks import score_check
+from wblab.grade.checks import apply_requirements, score_check
 from wblab.grade.results import StudentResult
 from wblab.grade.rubric import Rubric, Scenario
 from wblab.grade.submissions import Submission
@@ -171,9 +171,9 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
         group = [f for f in flights.values() if f.scen.ts == ts]
         _fly_group(sub, rubric, group, ts, isolation, limits, options, info)
     trajs = {name: f.trajectory() for name, f in flights.items()}
-    checks = [score_check(c, flights[c.scenario].scen, trajs[c.scenario],
-                          flights[c.scenario].ended, flights[c.scenario].nonfinite)
-              for c in rubric.checks]
+    checks = apply_requirements(rubric.checks, [
+        score_check(c, flights[c.scenario].scen, trajs[c.scenario], flights[c.scenario].ended,
+                    flights[c.scenario].nonfinite) for c in rubric.checks])
     failed = [f for f in flights.values() if f.ended]
     if failed:
         verdict = failed[0].kind or "exception"

@@ -11,6 +11,7 @@ Schema (units at the edge: degrees, seconds, percent, newtons)::
     seed = 6                                  # noise seeds derive from this and the student id
     ts = 0.01                                 # default loop period (s)
     controller_params = "p.toml"              # optional: what controllers are told (default Appendix A)
+    stops = { theta = [-49.9, 89.0] }         # optional mechanical stops (degrees) for every scenario
 
     [limits]                                  # optional sandbox limits (see Limits)
     wall_per_scenario = 30.0
@@ -26,6 +27,7 @@ Schema (units at the edge: degrees, seconds, percent, newtons)::
     plant_params = "moe.toml"                 # optional: the plant differs from the nominal one
     mismatch = { km = 0.9 }                   # optional: factors on the plant's parameters
     noise = { angle_deg = 0.05, rate_deg_s = 0.5 }   # optional sensor noise σ
+    stops = { theta = [-49.9, 89.0] }         # optional, overrides [rubric].stops
     substeps = 1
 
     [[check]]
@@ -40,6 +42,7 @@ Schema (units at the edge: degrees, seconds, percent, newtons)::
     visibility = "visible"                    # visible | hidden | after_due_date | after_published
     window = [10, 15]                         # optional time window (s) for hold/RMS/force metrics
     at = 0.0                                  # equilibrium_force at one instant instead of a window
+    requires = ["pitch rise time"]            # optional: scores only if these checks (same scenario) pass
 """
 
 from __future__ import annotations
@@ -71,11 +74,13 @@ METRICS: dict[str, tuple[str | None, str, str, str]] = {
 }
 SIGNALS = ("theta", "psi", "phi")
 KINDS = ("python", "mathscript", "any")
-_RUBRIC_KEYS = {"name", "lab", "points", "kind", "seed", "ts", "controller_params", "description"}
+_RUBRIC_KEYS = {"name", "lab", "points", "kind", "seed", "ts", "controller_params", "stops",
+                "description"}
 _SCENARIO_KEYS = {"name", "duration", "theta_ref", "psi_ref", "x0", "ts", "model", "plant_params",
-                  "mismatch", "noise", "substeps", "description"}
+                  "mismatch", "noise", "substeps", "stops", "description"}
 _CHECK_KEYS = {"name", "scenario", "metric", "signal", "edge", "max", "min", "points", "partial",
-               "visibility", "window", "at", "description"}
+               "visibility", "window", "at", "requires", "description"}
+MAX_PERIODS = 1_000_000  # loop periods per scenario (a typo like duration = 1e7 is not a rubric)
 _LIMIT_KEYS = {"wall_per_scenario", "wall_total", "wall_start", "cpu_seconds", "memory_bytes",
                "file_size_bytes", "open_files", "processes", "output_bytes"}
 
@@ -115,6 +120,7 @@ class Check:
     visibility: str = "visible"
     window: tuple[float, float] | None = None
     at: float | None = None
+    requires: tuple[str, ...] = ()  # checks of the same scenario that must pass first
 
     @property
     def comparison(self) -> str:
@@ -195,7 +201,8 @@ def _params_file(w: _Where, key: str, v: Any) -> Params:
         raise w.err(key, str(exc)) from None
 
 
-def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float) -> Scenario:
+def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float,
+              default_stops: Any) -> Scenario:
     key = f"scenario[{i}]"
     t = _table(w, key, t)
     _no_unknown(w, key, t, _SCENARIO_KEYS)
@@ -217,6 +224,9 @@ def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float) -> 
     ts = _number(w, f"{key}.ts", t.get("ts", default_ts), positive=True)
     if ts > duration:
         raise w.err(f"{key}.ts", f"loop period {ts:g} s is longer than the duration {duration:g} s")
+    if duration / ts > MAX_PERIODS:
+        raise w.err(f"{key}.duration", f"{duration:g} s at {ts:g} s is {duration / ts:.3g} loop "
+                                       f"periods; at most {MAX_PERIODS:,} per scenario")
     model = _string(w, f"{key}.model", t.get("model", "full"), ("full", "simplified"))
     plant = _params_file(w, f"{key}.plant_params", t["plant_params"]) if "plant_params" in t else nominal
     if "mismatch" in t:
@@ -230,6 +240,14 @@ def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float) -> 
             plant = plant.with_overrides(**factors)
         except WblabError as exc:
             raise w.err(f"{key}.mismatch", str(exc)) from None
+    stops = t.get("stops", default_stops)
+    if stops is not None:
+        from wblab.params import parse_stops
+
+        try:
+            plant = plant.with_overrides(**parse_stops(stops, f"{w.path}: {key}"))
+        except WblabError as exc:
+            raise w.err(f"{key}.stops", str(exc).split(": ", 1)[-1]) from None
     noise = _table(w, f"{key}.noise", t.get("noise", {}))
     _no_unknown(w, f"{key}.noise", noise, {"angle_deg", "rate_deg_s"})
     n_ang = math.radians(_number(w, f"{key}.noise.angle_deg", noise.get("angle_deg", 0.0), min_value=0))
@@ -301,7 +319,13 @@ def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
         at = _number(w, f"{key}.at", at, min_value=0)
         if at > sc.duration:
             raise w.err(f"{key}.at", f"expected a time within the {sc.duration:g} s scenario")
-    return Check(name, scen, metric, signal, points, bound, edge, partial, vis, window, at)
+    requires = t.get("requires", [])
+    if isinstance(requires, str):
+        requires = [requires]
+    if not isinstance(requires, list) or not all(isinstance(r, str) for r in requires):
+        raise w.err(f"{key}.requires", "expected a list of check names of the same scenario")
+    return Check(name, scen, metric, signal, points, bound, edge, partial, vis, window, at,
+                 tuple(requires))
 
 
 def load_rubric(path: Path | str) -> Rubric:
@@ -333,7 +357,7 @@ def load_rubric(path: Path | str) -> Rubric:
         raise w.err("scenario", "expected at least one [[scenario]]")
     scenarios: dict[str, Scenario] = {}
     for i, t in enumerate(scen_list):
-        s = _scenario(w, i, t, nominal, ts)
+        s = _scenario(w, i, t, nominal, ts, head.get("stops"))
         if s.name in scenarios:
             raise w.err(f"scenario[{i}].name", f"duplicate scenario name {s.name!r}")
         scenarios[s.name] = s
@@ -347,6 +371,10 @@ def load_rubric(path: Path | str) -> Rubric:
             raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
         seen.add((c.scenario, c.name))
         checks.append(c)
+    for i, c in enumerate(checks):
+        for r in c.requires:
+            if r == c.name or (c.scenario, r) not in seen:
+                raise w.err(f"check[{i}].requires", f"no other check {r!r} in scenario {c.scenario!r}")
     total = sum(c.points for c in checks)
     if "points" in head and abs(_number(w, "rubric.points", head["points"]) - total) > 1e-9:
         raise w.err("rubric.points", f"is {head['points']} but the checks' points add up to {total:g}")
