@@ -161,3 +161,22 @@ def test_sensor_noise_is_seeded(tmp_path):
     assert a == b and a != c and a != clean
     assert_one_line_error(run("simulate", "--noise", "0.1"), "--noise")
     assert_one_line_error(run("simulate", "--noise", "-1,0"), "--noise")
+
+
+def test_a_controller_may_import_a_helper_beside_it(tmp_path):
+    (tmp_path / "helpers.py").write_text("def fe(p):\n    return (p.m1*p.l1 - p.m2*p.l2)*p.g/p.l1\n")
+    (tmp_path / "controller.py").write_text(
+        "from helpers import fe\nclass Controller:\n"
+        "    def __init__(self, p, ts): self.u = fe(p) / (2 * p.km)\n"
+        "    def update(self, t, s, r): return self.u, self.u\n")
+    j = json.loads(run("simulate", "--controller", tmp_path, "--duration", "1", "--json").stdout)
+    assert max(j["max_abs_deg"]) < 1e-9
+
+
+def test_a_mathscript_folder_flies_with_its_gains(tmp_path):
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "submissions" / "heidi_mathscript"
+    r = run("simulate", "--controller", src, "--theta-ref", "step:20@1", "--duration", "6", "--json")
+    assert r.exit_code == 0 and "warning" not in r.stderr
+    assert json.loads(r.stdout)["final_deg"][1] == pytest.approx(20, abs=0.5)

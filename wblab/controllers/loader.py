@@ -6,6 +6,7 @@ file can fail to give a usable ``Controller`` becomes one :class:`WblabError` li
 
 from __future__ import annotations
 
+import sys
 import types
 from pathlib import Path
 
@@ -42,6 +43,11 @@ def load_controller_class(spec: str | Path) -> type:
         raise WblabError(f"{path}:{exc.lineno}: syntax error: {exc.msg}") from None
     module = types.ModuleType("student_controller")
     module.__file__ = str(path)
+    # Its own folder first on the import path, as the grader's runner does, so a controller
+    # that imports a helper module beside it runs in simulate as it runs when graded.
+    folder = str(path.resolve().parent)
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
     try:
         exec(code, module.__dict__)
     except Exception as exc:  # the student's import-time code may raise anything

@@ -30,6 +30,14 @@ def parse_gain_overrides(items: list[str]) -> dict[int, float]:
     return out
 
 
+def _single_mathscript(path: Path) -> Path | None:
+    """The .m of a folder that holds one and no controller.py, else None."""
+    if not path.is_dir() or (path / "controller.py").exists():
+        return None
+    ms = sorted(path.glob("*.m"))
+    return ms[0] if len(ms) == 1 else None
+
+
 def make_controller(spec: str, params: Params, ts: float, gains_path: Path | None = None,
                     derivative: str = "dirty", gain_overrides: dict[int, float] | None = None):
     """Build the controller ``spec`` names; returns (controller, display name).
@@ -40,6 +48,12 @@ def make_controller(spec: str, params: Params, ts: float, gains_path: Path | Non
     from wblab.controllers.openloop import OpenLoopController, ZeroController
     from wblab.design.gains import load_gains
 
+    folder_m = _single_mathscript(Path(spec))
+    if folder_m is not None:
+        # A folder holding one .m (and maybe its gains.toml), as the grader takes it.
+        if gains_path is None and (Path(spec) / "gains.toml").is_file():
+            gains_path = Path(spec) / "gains.toml"
+        spec = str(folder_m)
     if spec.endswith(".m"):
         from wblab.mathscript.exporter import gain_slots
         from wblab.mathscript.wbrt import load_mathscript_controller
