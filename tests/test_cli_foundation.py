@@ -180,3 +180,10 @@ def test_a_mathscript_folder_flies_with_its_gains(tmp_path):
     r = run("simulate", "--controller", src, "--theta-ref", "step:20@1", "--duration", "6", "--json")
     assert r.exit_code == 0 and "warning" not in r.stderr
     assert json.loads(r.stdout)["final_deg"][1] == pytest.approx(20, abs=0.5)
+
+
+@pytest.mark.parametrize("args, needle", [(["simulate", "--duraton", "5"], "--duraton"),
+                                          (["animate", "--phi", "abc"], "--phi"),
+                                          (["design", "pd", "--zeta"], "--zeta")])
+def test_usage_errors_are_one_line_too(args, needle):
+    assert_one_line_error(run_process(*args), needle)

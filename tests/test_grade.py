@@ -257,3 +257,41 @@ def test_a_controller_that_does_nothing_earns_nothing(tmp_path):
         _grade(tmp_path / "class", "--rubric", ROOT / "rubrics" / f"{lab}.toml",
                "--results-dir", tmp_path / lab, "-f", "json", "-o", out)
         assert _students(out)["idle"]["score"] == 0, lab
+
+
+@pytest.mark.parametrize("files, needle", [({}, "no controller.py"),
+                                           ({"report.pdf": "x"}, "no controller.py"),
+                                           ({"a/controller.py": None, "b/controller.py": None}, "several")])
+def test_gradescope_always_writes_a_result(tmp_path, files, needle):
+    root = tmp_path / "autograder"
+    (root / "submission").mkdir(parents=True)
+    good = (ROOT / "submissions" / "alice_good" / "controller.py").read_text()
+    for name, text in files.items():
+        f = root / "submission" / name
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(good if text is None else text)
+    _grade("--gradescope", "--gradescope-root", root, "--rubric", LAB6, "--results-dir", tmp_path / "res")
+    res = json.loads((root / "results" / "results.json").read_text())
+    assert res["score"] == 0 and needle in res["output"]
+    assert "Score:" in res["output"] and "55" not in res["output"]
+
+
+def test_regrading_one_student_keeps_the_class_summary(tmp_path):
+    cls = _class(tmp_path, ["alice_good", "bob_underdamped"])
+    res = tmp_path / "res"
+    _grade(cls, "--rubric", LAB6, "--results-dir", res)
+    _grade(cls / "alice_good", "--rubric", LAB6, "--results-dir", res)
+    ids = [s["id"] for s in json.loads((res / "summary.json").read_text())["students"]]
+    assert ids == ["alice_good", "bob_underdamped"]
+
+
+def test_hostile_text_in_messages_is_not_markup(tmp_path):
+    d = tmp_path / "class" / "[red]x"
+    d.mkdir(parents=True)
+    (d / "controller.py").write_text(
+        "class Controller:\n    def __init__(self, p, ts): pass\n"
+        "    def update(self, t, s, r): raise ValueError('[/oops] [bold]no')\n")
+    r = _grade(tmp_path / "class", "--rubric", LAB6, "--results-dir", tmp_path / "res")
+    assert "[red]x" in r.stdout
+    r = run("simulate", "--controller", d, "--duration", "0.1")
+    assert r.exit_code == 2 and "[/oops] [bold]no" in r.stderr

@@ -22,6 +22,9 @@ class ControllerLike(Protocol):
     def update(self, t: float, state: Sequence[float], ref: tuple[float, float]): ...
 
 
+MAX_PERIODS = 10_000_000  # about 1.6 GB of samples; a longer run is a typo, not a lab
+
+
 class PlantDiverged(WblabError):
     """The plant's state stopped being finite: usually the pitch reached ±90°, where Euler angles
     are singular (the real head would have hit its stop long before)."""
@@ -90,8 +93,13 @@ def simulate(
     """
     if not (duration > 0 and math.isfinite(duration)):
         raise WblabError(f"--duration: expected a positive number of seconds, got {duration!r}")
-    if not (ts > 0 and math.isfinite(ts)) or ts > duration:
-        raise WblabError(f"--ts: expected a loop period in (0, duration] seconds, got {ts!r}")
+    if not (ts > 0 and math.isfinite(ts)):
+        raise WblabError(f"--ts: expected a positive loop period in seconds, got {ts!r}")
+    if ts > duration:
+        raise WblabError(f"--ts: the loop period {ts:g} s is longer than --duration {duration:g} s")
+    if duration / ts > MAX_PERIODS:
+        raise WblabError(f"--duration/--ts: {duration:g} s at {ts:g} s is {duration / ts:.3g} loop "
+                         f"periods; at most {MAX_PERIODS:,} in one run")
     plant = Plant(params, model=model, substeps=substeps)
     theta_ref = theta_ref or constant(0.0)
     psi_ref = psi_ref or constant(0.0)

@@ -41,5 +41,30 @@ for module in (animate_cmd, params_cmd, simulate_cmd, linearize_cmd, design_cmd,
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point: click's usage errors (an unknown flag, a value that is not a
+    number) become the same one line on stderr, exit status 2, as every other bad input."""
+    import sys
+
+    from wblab.cli.common import error_line
+
+    try:  # typer ≥ 0.20 carries its own copy of click
+        from typer._click import exceptions as clicks
+    except ImportError:  # pragma: no cover - older typer uses click itself
+        from click import exceptions as clicks
+
+    try:
+        code = app(standalone_mode=False)
+    except clicks.NoArgsIsHelpError as exc:  # `wblab` or `wblab design` alone: the help
+        exc.show()
+        sys.exit(0)
+    except clicks.UsageError as exc:
+        hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+        error_line(f"{exc.format_message()}{hint}")
+        sys.exit(2)
+    except clicks.ClickException as exc:
+        error_line(exc.format_message())
+        sys.exit(exc.exit_code)
+    except clicks.Abort:
+        error_line("aborted")
+        sys.exit(130)
+    sys.exit(code if isinstance(code, int) else 0)

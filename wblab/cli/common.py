@@ -23,14 +23,19 @@ def error_line(message: str) -> None:
     """Print one error line to stderr."""
     from rich.console import Console
 
-    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold red]error:[/] {message}")
+    from rich.markup import escape
+
+    # The message may quote a student's text or a path: never read it as markup.
+    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold red]error:[/] {escape(message)}")
 
 
 def warning_line(message: str) -> None:
     """Print one warning line to stderr (the command goes on)."""
     from rich.console import Console
 
-    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold yellow]warning:[/] {message}")
+    from rich.markup import escape
+
+    Console(stderr=True, highlight=False, soft_wrap=True).print(f"[bold yellow]warning:[/] {escape(message)}")
 
 
 def friendly(func: Callable) -> Callable:

@@ -8,7 +8,7 @@ from typing import List, Optional
 
 import typer
 
-from wblab.cli.common import console, friendly
+from wblab.cli.common import console, error_line, friendly
 
 DEFAULT_RUBRIC = Path("rubrics/lab6.toml")
 
@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
 def grade(
     paths: Optional[List[Path]] = typer.Argument(None, help="Submission folders or files (a folder of folders grades a class)."),
     rubric: Path = typer.Option(DEFAULT_RUBRIC, "--rubric", "-r", help="Rubric TOML (schema in docs/grading.md)."),
-    jobs: int = typer.Option(0, "--jobs", "-j", help="Submissions graded in parallel (default: the number of cores)."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Submissions graded in parallel  [default: the number of cores]", show_default=False),
     formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
     outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order."),
     report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
@@ -40,7 +40,7 @@ def grade(
 
     if isolation not in ("auto", "bubblewrap", "process"):
         raise WblabError(f"--isolation: expected auto, bubblewrap or process, got {isolation!r}")
-    if jobs < 0:
+    if jobs is not None and jobs < 1:
         raise WblabError(f"--jobs: expected a positive number, got {jobs}")
     from wblab.cli.common import warning_line
     from wblab.grade.sandbox.isolation import bubblewrap_available
@@ -75,12 +75,12 @@ def grade(
     for f in formats:
         if f not in FORMATS:
             raise WblabError(f"--format: unknown format {f!r}; expected one of {', '.join(FORMATS)}")
-    subs = discover(paths)
-    if gradescope:
-        from dataclasses import replace
-
-        # Gradescope hands over one student's files: grade the first submission found there.
-        subs = [replace(subs[0], id="submission")]
+    subs = _gradescope_submission(Path(paths[0])) if gradescope else discover(paths)
+    if "gradescope" in formats and len(subs) != 1:
+        raise WblabError(f"--format gradescope writes one submission's results.json; "
+                         f"{len(subs)} submissions were found")
+    if results_dir.exists() and not results_dir.is_dir():
+        raise WblabError(f"--results-dir {results_dir}: not a folder")
     if isolation == "auto" and not bubblewrap_available():
         warning_line("bubblewrap is not usable here: submissions run with the weaker process "
                      "isolation (see docs/grading.md); every report says 'isolation: process'")
@@ -94,9 +94,16 @@ def grade(
         def on_result(result, done, total):
             bar.update(task, completed=done, description=f"graded {result.id}")
 
-        run, trajs = grade_class(subs, rub, jobs=jobs or os.cpu_count(), results_dir=results_dir,
-                                 resume=resume, isolation=isolation,
-                                 keep_trajectories=report_dir is not None, on_result=on_result)
+        try:
+            run, trajs = grade_class(subs, rub, jobs=jobs or os.cpu_count(), results_dir=results_dir,
+                                     resume=resume, isolation=isolation,
+                                     keep_trajectories=report_dir is not None, on_result=on_result)
+        except KeyboardInterrupt:
+            bar.stop()
+            error_line(f"interrupted: every finished student is saved in {results_dir}/ "
+                       "(summary.json says complete: false); run the same command with --resume "
+                       "to finish")
+            raise typer.Exit(130) from None
     from wblab.grade.reports import write_report
 
     for fmt, out in zip(formats, outs):
@@ -113,7 +120,31 @@ def grade(
     if report_dir is not None:
         c.print(f"wrote per-student reports: {report_dir}/")
     c.print(f"results: {results_dir}/summary.json")
+    broken = [s.id for s in run.students if s.infrastructure_error]
+    if broken:
+        error_line(f"{len(broken)} submission(s) could not be graded because of the grader itself "
+                   f"(not the students): {', '.join(broken)}; fix the cause and rerun with --resume")
+        raise typer.Exit(1)
 
+
+def _gradescope_submission(folder: Path):
+    """Gradescope hands over one student's upload. Exactly one gradable controller must be in
+    it; otherwise the student still gets a results.json (score 0) saying what was wrong."""
+    from dataclasses import replace
+
+    from wblab.errors import WblabError
+    from wblab.grade.submissions import Submission, discover
+
+    try:
+        found = discover([folder])
+    except WblabError:
+        found = []
+    good = [s for s in found if not s.problem]
+    if len(good) == 1:
+        return [replace(good[0], id="submission")]
+    problem = ("no controller.py or .m file in your upload" if not good else
+               f"several controllers in your upload ({', '.join(s.id for s in good)}): upload exactly one")
+    return [Submission("submission", folder, "", "", problem)]
 
 def _same_rubric_or_empty(results_dir: Path, rub) -> None:
     """Refuse a results folder that holds another rubric's results (they would be overwritten)."""
@@ -131,10 +162,12 @@ def _same_rubric_or_empty(results_dir: Path, rub) -> None:
 
 
 def _class_table(c, run) -> None:
+    from rich.markup import escape
     from rich.table import Table
 
     isolations = sorted({s.isolation for s in run.students if s.isolation})
-    t = Table(title=f"{run.rubric_name} — {len(run.students)} submissions"
+    n = len(run.students)
+    t = Table(title=f"{escape(run.rubric_name)} — {n} submission{'s' if n != 1 else ''}"
                     + (f" (isolation: {', '.join(isolations)})" if isolations else ""))
     t.add_column("student")
     t.add_column("score", justify="right")
@@ -147,6 +180,6 @@ def _class_table(c, run) -> None:
         else:
             note = ", ".join(failed) or "—"
         style = "green" if s.verdict == "ok" and not failed else "yellow" if s.verdict == "ok" else "red"
-        t.add_row(s.id, f"{s.score:.1f}/{s.max_score:g}", f"[{style}]{s.verdict}[/]",
-                  note if len(note) <= 90 else note[:87] + "...")
+        t.add_row(escape(s.id), f"{s.score:.1f}/{s.max_score:g}", f"[{style}]{escape(s.verdict)}[/]",
+                  escape(note if len(note) <= 200 else note[:197] + "..."))
     c.print(t)

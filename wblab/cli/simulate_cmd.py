@@ -145,8 +145,8 @@ def _print_summary(s: dict, out: Path | None, plot: Path | None, animate: Path |
     c.print(f"PWM clipped in {100 * s['clipped_fraction']:.1f} % of loop periods; "
             f"mean PWM (u_l, u_r) = ({s['mean_pwm'][0]:.2f}, {s['mean_pwm'][1]:.2f})")
     if s["pitch_near_singular"]:
-        c.print("[yellow]warning:[/] the pitch went past 85°, close to the model's singularity "
-                "at 90°; the real head hits its stop first (see \\[stops] in the parameter file).")
+        c.print("[yellow]warning:[/] |pitch| went past 85°, close to the model's singularity "
+                "at ±90°; the real head hits its stop first (see \\[stops] in the parameter file).")
     for axis, name in (("theta", "pitch"), ("psi", "yaw")):
         edges = s["steps"][axis]
         if edges:

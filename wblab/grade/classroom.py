@@ -49,9 +49,26 @@ class ResultStore:
     """``DIR/students/<id>.json`` per student plus ``DIR/summary.json``, all written atomically."""
 
     def __init__(self, root: Path, rubric: Rubric) -> None:
+        from wblab.errors import WblabError
+
         self.root = Path(root)
         self.rubric = rubric
-        (self.root / "students").mkdir(parents=True, exist_ok=True)
+        try:
+            (self.root / "students").mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise WblabError(f"--results-dir {self.root}: cannot create it ({exc.strerror})") from None
+        self._earlier = self._earlier_students()
+
+    def _earlier_students(self) -> dict[str, dict]:
+        """Students of an earlier run on this rubric, kept in the summary when a later run grades
+        only some of the class (regrading one student must not drop the others)."""
+        try:
+            old = json.loads((self.root / "summary.json").read_text())
+            if old["rubric"]["hash"] != self.rubric.hash:
+                return {}
+            return {s["id"]: s for s in old["students"]}
+        except (OSError, ValueError, KeyError, TypeError):
+            return {}
 
     def path(self, sid: str) -> Path:
         from wblab.grade.reports.sanitize import safe_filename
@@ -81,7 +98,11 @@ class ResultStore:
     def write_summary(self, run: GradeRun) -> None:
         from wblab.grade.reports.atomic import atomic_write_text
 
-        atomic_write_text(self.root / "summary.json", run.to_json())
+        doc = run.to_dict()
+        now = {s["id"] for s in doc["students"]}
+        kept = [s for sid, s in self._earlier.items() if sid not in now]
+        doc["students"] = sorted(doc["students"] + kept, key=lambda s: s["id"])
+        atomic_write_text(self.root / "summary.json", json.dumps(doc, indent=2, allow_nan=False))
 
 
 def new_run(rubric: Rubric) -> GradeRun:

@@ -94,6 +94,9 @@ def summary_output(student: StudentResult) -> str:
     else:
         head = message
     iso = f"\nisolation: {clean_text(student.isolation, 20)}" if student.isolation else ""
+    # Gradescope hides the total while a test is hidden; the text must not give it away.
+    if any(c.visibility == "hidden" for c in student.checks):
+        score = "Score: shown when every test is visible."
     return clean_text(f"{head}\n{score}{iso}", MAX_OUTPUT, multiline=True)
 
 
