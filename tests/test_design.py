@@ -132,3 +132,22 @@ def test_commands_stay_within_pwm_limits_on_the_guide_steps(kind, th, ps):
     for axis, sig in (("theta", th), ("psi", ps)):
         for m in edge_metrics(traj.t, traj.angle(axis), ref=parse_signal(sig)):
             assert m.rise_time is not None
+
+
+def test_linear_cascade_reduces_to_the_design_model_and_matches_the_plant():
+    import control
+
+    from wblab.design.verify import cascade_loop
+
+    gains = default_gains("slc", P)
+    d = slc_design(P)
+    crisp = gains.replace(sigma=1e-7)  # a dirty derivative this fast is the true derivative
+    for w in (0.3, 2.0, 8.0):
+        assert complex(cascade_loop("slc", "pitch", P, crisp)(1j * w)) == pytest.approx(
+            complex(d.pitch.closed_loop()(1j * w)), rel=1e-4)
+    rows = compare("slc", P, gains, {"pitch": d.pitch.closed_loop(), "yaw": d.yaw.closed_loop()},
+                   {"pitch": d.pitch.predictions(), "yaw": d.yaw.predictions()})
+    yaw = next(r for r in rows if r.loop == "yaw")
+    # With the roll loop's own dynamics the linear cascade predicts the plant's yaw rise time.
+    assert yaw.cascade["rise_time"] == pytest.approx(yaw.nonlinear["rise_time"], rel=0.05)
+    assert abs(yaw.linear["rise_time"] - yaw.nonlinear["rise_time"]) > 0.1

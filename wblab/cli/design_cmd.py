@@ -253,18 +253,21 @@ def _verify_table(c, rows: list[dict] | None) -> None:
         return
     from rich.table import Table
 
-    t = Table(title="Predicted vs. linear design model vs. nonlinear plant (same metrics code)")
-    for col in ("loop", "scenario", "metric", "predicted", "linear model", "nonlinear plant"):
+    t = Table(title="Predicted, design model, linear cascade, nonlinear plant (same metrics code)")
+    for col in ("loop", "scenario", "metric", "predicted", "design model", "linear cascade",
+                "nonlinear plant"):
         t.add_column(col, justify="right")
     for r in rows:
-        for key, label in (("rise_time", "rise time (s)"), ("overshoot_pct", "overshoot (%)")):
-            vals = [r[k][key] for k in ("predicted", "linear", "nonlinear")]
+        for key, label in (("rise_time", "rise (s)"), ("overshoot_pct", "overshoot (%)")):
+            vals = [r[k][key] for k in ("predicted", "linear", "cascade", "nonlinear")]
             t.add_row(r["loop"], r["scenario"], label,
                       *("not reached" if v is None else f"{v:.3f}" for v in vals))
     c.print(t)
     worst = max(max(r["max_pwm_command"] for r in rows), 0)
     least = min(r["min_pwm_command"] for r in rows)
-    c.print(f"PWM commands on these scenarios stayed in [{least:.1f}, {worst:.1f}]")
+    c.print(f"PWM commands on these scenarios stayed in [{least:.1f}, {worst:.1f}]. The design model "
+            "is the prediction's own (b/s², the inner loop as its DC gain); the linear cascade adds "
+            "the dirty derivative and the roll loop's dynamics; the plant adds the nonlinearity.")
 
 
 def _complex(z: complex) -> str:

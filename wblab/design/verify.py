@@ -20,12 +20,14 @@ SCENARIOS = {
 
 @dataclass(frozen=True)
 class Comparison:
-    """Rise time (s) and overshoot (%) three ways for one loop and scenario."""
+    """Rise time (s) and overshoot (%) four ways for one loop and scenario: the prediction, the
+    design model simulated, the linear cascade the controller really closes, the nonlinear plant."""
 
     loop: str
     scenario: str
     predicted: dict
     linear: dict
+    cascade: dict
     nonlinear: dict
     max_pwm_command: float
     min_pwm_command: float
@@ -40,6 +42,25 @@ def linear_step(closed_loop, t: np.ndarray, t_step: float, size: float):
     u = np.where(t >= t_step, size, 0.0)
     y = control.forced_response(closed_loop, t, u).outputs
     return step_metrics(t, y, size, y0=0.0, t_step=t_step)
+
+
+def cascade_loop(kind: str, loop: str, p: Params, gains: Gains):
+    """The linear closed loop the reference controller closes, without the design model's
+    simplifications: the dirty derivative s/(σs + 1) on θ and ψ, the integrator for pid, and for
+    yaw the roll loop's own dynamics instead of its DC gain (python-control block algebra)."""
+    import control
+
+    s = control.tf("s")
+    dirty = s / (gains.sigma * s + 1)
+    if loop == "pitch":
+        plant = p.b_theta / s**2
+        kp, kd, ki = gains.kp_theta, gains.kd_theta, gains.ki_theta
+    else:
+        roll = control.feedback(gains.kp_phi * control.feedback(p.b_phi / s**2, gains.kd_phi * s), 1)
+        plant = roll * p.b_psi / s**2
+        kp, kd, ki = gains.kp_psi, gains.kd_psi, gains.ki_psi
+    c_err = kp + (ki / s if kind == "pid" and ki else 0)
+    return control.minreal(control.feedback(plant * c_err, 1 + kd * dirty / c_err), verbose=False)
 
 
 def compare(kind: str, p: Params, gains: Gains, closed_loops: dict, predicted: dict,
@@ -62,10 +83,12 @@ def compare(kind: str, p: Params, gains: Gains, closed_loops: dict, predicted: d
         end = sig.edges(duration)[edge_index + 1][0] if len(sig.edges(duration)) > edge_index + 1 else duration
         t_lin = traj.t[traj.t <= end]
         lin = linear_step(closed_loops[loop], t_lin - edge[0] + 1.0, 1.0, edge[2] - edge[1])
+        cas = linear_step(cascade_loop(kind, loop, p, gains), t_lin - edge[0] + 1.0, 1.0, edge[2] - edge[1])
         out.append(Comparison(
             loop, sig.describe(),
             {"rise_time": predicted[loop]["rise_time"], "overshoot_pct": predicted[loop]["overshoot_pct"]},
             {"rise_time": lin.rise_time, "overshoot_pct": lin.overshoot_pct},
+            {"rise_time": cas.rise_time, "overshoot_pct": cas.overshoot_pct},
             {"rise_time": nl.rise_time, "overshoot_pct": nl.overshoot_pct},
             float(np.max(traj.u_cmd)), float(np.min(traj.u_cmd)),
         ))
