@@ -56,9 +56,13 @@ def test_pid_plot(tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
 
 
-def test_verify_reports_three_columns():
-    r = run("design", "slc", "--verify")
-    assert r.exit_code == 0 and "nonlinear plant" in r.stdout and "linear model" in r.stdout
+def test_verify_reports_four_columns():
+    r = run("design", "slc", "--verify", "--json")
+    assert r.exit_code == 0
+    (pitch, yaw) = json.loads(r.stdout)["verify"]
+    for row in (pitch, yaw):
+        assert set(row) >= {"predicted", "linear", "cascade", "nonlinear"}
+    assert "linear cascade" in run("design", "slc", "--verify").stdout
 
 
 @pytest.mark.parametrize(
