@@ -47,7 +47,10 @@ def test_gains_file_round_trip_into_simulate(tmp_path):
             "--duration", "8", "--json")
     j = json.loads(r.stdout)
     assert j["final_deg"][1] == pytest.approx(20, abs=0.5)
-    assert j["steps"]["theta"][0]["rise_time"] is not None
+    step = j["steps"]["theta"][0]
+    assert step["rise_time"] is not None
+    assert step["step"] == pytest.approx(20.0) and step["r"] == pytest.approx(20.0)  # degrees
+    assert step["angle_unit"] == "deg"
 
 
 def test_pid_plot(tmp_path):
@@ -106,3 +109,10 @@ def test_gains_only_for_reference_controllers(tmp_path):
     g = tmp_path / "g.toml"
     g.write_text("[gains]\n")
     assert_one_line_error(run("simulate", "--controller", "open-loop", "--gains", g), "--gains")
+
+
+def test_an_unstable_integrator_is_called_unstable():
+    r = run("design", "pid", "--ki-theta", "100")
+    assert r.exit_code == 0 and "pitch loop is unstable" in " ".join(r.stdout.split())
+    j = json.loads(run("design", "pid", "--ki-theta", "100", "--json").stdout)
+    assert j["stable_theta"] is False and j["stable_psi"] is True

@@ -31,3 +31,14 @@ def test_check_lists_what_no_longer_holds(tmp_path):
     assert "unknown quantity 'nonsense'" in out
     assert "broken.toml" in out and "rubric.lab" in out
     assert "slc.kp_theta = 10.88" in out  # still holds, listed as ok
+
+
+def test_check_notices_a_page_that_no_longer_quotes_its_number(tmp_path):
+    labs = tmp_path / "labs"
+    (labs / "lab4").mkdir(parents=True)
+    (labs / "lab4.md").write_text("b_θ = 1.1517 and b_ψ = 6.1\n")
+    (labs / "lab4" / "lab.toml").write_text('lab = 4\npage = "../lab4.md"\n[numbers]\n'
+                                            'b_theta = 1.1517\nb_psi = 5.993\n')
+    r = run("check", labs, ROOT / "rubrics")
+    assert r.exit_code == 1
+    assert "b_psi = 5.993 is not quoted" in r.stdout and "b_theta = 1.1517 (wblab" in r.stdout

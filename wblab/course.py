@@ -73,6 +73,16 @@ def quantity(name: str, p: Params) -> float:
                      "names, tr_unit_0707, and pd.*, slc.*, pid.* design entries)")
 
 
+def _quotes(text: str, value: float) -> bool:
+    """Whether the page states ``value`` as a number (as written in lab.toml, or with %g)."""
+    import re
+
+    forms = {repr(float(value)), f"{value:g}", str(value)}
+    forms |= {f.rstrip("0").rstrip(".") for f in forms if "." in f}
+    # trailing zeros allowed: a page writes 10.70 where TOML keeps 10.7
+    return any(re.search(rf"(?<![\d.]){re.escape(f)}0*(?!\d)", text) for f in forms if f)
+
+
 @dataclass
 class CheckReport:
     """What ``wblab check`` found: passed lines and problems, each one readable line."""
@@ -94,8 +104,9 @@ def check_rubrics(folder: Path, report: CheckReport) -> None:
     for f in files:
         try:
             r = load_rubric(f)
-            report.passed.append(f"{f}: parses ({len(r.scenarios)} scenarios, {len(r.checks)} checks, "
-                                 f"{r.max_score:g} points)")
+            ns, nc = len(r.scenarios), len(r.checks)
+            report.passed.append(f"{f}: parses ({ns} scenario{'s' * (ns != 1)}, {nc} "
+                                 f"check{'s' * (nc != 1)}, {r.max_score:g} points)")
         except WblabError as exc:
             report.problems.append(str(exc))
 
@@ -116,6 +127,13 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> N
         return
     base = lab_file.parent
     p = Params()
+    page = meta.get("page")
+    page_text = None
+    if page:
+        try:
+            page_text = (base / page).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            page_text = None  # reported below as a missing page
     for name, spec in (meta.get("numbers") or {}).items():
         value, tol = (spec.get("value"), spec.get("tol")) if isinstance(spec, dict) else (spec, None)
         if not isinstance(value, (int, float)) or isinstance(value, bool):
@@ -125,6 +143,10 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> N
             got = quantity(name, p)
         except WblabError as exc:
             report.problems.append(f"{lab_file}: numbers.{name}: {exc}")
+            continue
+        if page_text is not None and not _quotes(page_text, value):
+            report.problems.append(f"{lab_file}: numbers.{name} = {value:g} is not quoted on {page} "
+                                   "(the page changed? update lab.toml with it)")
             continue
         tol = tol if tol is not None else DEFAULT_REL_TOL * max(abs(value), 1e-12)
         line = f"{lab_file}: {name} = {value:g} (wblab computes {got:.6g})"
@@ -147,7 +169,6 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> N
         else:
             failed = "; ".join(f"{c.name}: {c.message}" for c in result.checks if not c.passed)
             report.problems.append(f"{line} ({result.verdict}: {failed or result.message})")
-    page = meta.get("page")
     if page and not (base / page).is_file():
         report.problems.append(f"{lab_file}: page {page} not found")
 

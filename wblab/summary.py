@@ -14,8 +14,21 @@ def step_report(traj: Trajectory, theta_ref=None, psi_ref=None) -> dict[str, lis
     out = {}
     for axis, col, sig in (("theta", 0, theta_ref), ("psi", 1, psi_ref)):
         edges = sig.edges(float(traj.t[-1])) if sig is not None else []
-        out[axis] = [m.to_dict() for m in edge_metrics(traj.t, traj.angle(axis), edges=edges)] if edges else []
+        out[axis] = [_in_degrees(m.to_dict())
+                     for m in edge_metrics(traj.t, traj.angle(axis), edges=edges)] if edges else []
     return out
+
+
+_ANGLE_FIELDS = ("y0", "r", "step", "peak", "steady_state_error", "ss_error_max", "final_value")
+
+
+def _in_degrees(d: dict) -> dict:
+    """A step's angle-valued fields in degrees, like every other angle wblab prints."""
+    for k in _ANGLE_FIELDS:
+        if d.get(k) is not None:
+            d[k] = float(np.degrees(d[k]))
+    d["angle_unit"] = "deg"
+    return d
 
 
 def summarize(traj: Trajectory, theta_ref=None, psi_ref=None) -> dict:

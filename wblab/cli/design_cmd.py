@@ -223,6 +223,9 @@ def pid(
         c.print(f"[bold]{name}[/]: k_I = {integ.ki:.5g}  ({integ.criterion}); closed-loop poles "
                 + ", ".join(_complex(z) for z in integ.poles)
                 + f"; smallest ζ = {integ.min_damping:.3f}")
+        if max(z.real for z in integ.poles) >= 0:
+            c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g}: a "
+                    "closed-loop pole is in the right half-plane (lower the integral gain)")
     _verify_table(c, result.get("verify"))
     for path, what in ((plot, "root loci"), (out, "gains")):
         if path:

@@ -122,8 +122,8 @@ def _metrics_table(c, edges: list[dict], name: str) -> None:
         t.add_column(col, justify="right")
     for m in edges:
         zeta = "≥ 1" if m["zeta_bound"] else f(m["zeta"], ".3f")
-        sse = None if m["steady_state_error"] is None else m["steady_state_error"] * 57.29577951308232
-        t.add_row(f"{m['step_time']:.2f}", f"{m['step'] * 57.29577951308232:+.2f}",
+        sse = m["steady_state_error"]
+        t.add_row(f"{m['step_time']:.2f}", f"{m['step']:+.2f}",
                   f(m["rise_time"], ".3f"), f(m["overshoot_pct"], ".2f"), zeta,
                   f(m["settling_time"], ".3f"), f(sse, "+.3f"))
     c.print(t)

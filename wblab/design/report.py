@@ -45,4 +45,5 @@ def pid_entries(pid) -> dict:
         out[f"poles_{name}"] = pole_pairs(integ.poles)
         out[f"min_zeta_{name}"] = integ.min_damping
         out[f"criterion_{name}"] = integ.criterion
+        out[f"stable_{name}"] = bool(max(z.real for z in integ.poles) < 0)
     return out

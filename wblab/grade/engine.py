@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 import time
 from dataclasses import dataclass
 
@@ -120,7 +121,9 @@ def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: floa
                             continue
                         if outs[i] is None:
                             v = session.failures.get(i)
-                            f.ended = v.message if v else "the controller gave no command"
+                            # The sandbox numbers scenarios; the report names them already.
+                            f.ended = (re.sub(r"^scenario \d+, ", "", v.message) if v
+                                       else "the controller gave no command")
                             f.kind = v.kind if v else "bad_output"
                         else:
                             f.apply(outs[i], ts)

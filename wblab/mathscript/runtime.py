@@ -304,4 +304,4 @@ def _stepped(start: float, step: float, stop: float, count: int):
 def step_limit(site: int, limit: int) -> None:
     """Raise the error for a call whose loops ran more than ``limit`` iterations."""
     raise Fault(site, f"the loops ran more than {limit} iterations in one call (this loop did not "
-                      "finish); check its condition, or raise the step limit")
+                      "finish); check its condition: the node runs once per loop period and must return")
