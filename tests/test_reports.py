@@ -286,7 +286,8 @@ def test_gradescope_test_entries_carry_scores_status_and_visibility():
                      "visibility": "visible"}
     assert nan["score"] == 2.5 and nan["status"] == "failed"  # partial credit is not a pass
     assert secret["visibility"] == "hidden"
-    assert "Score: 12.5 / 45." in data["output"]
+    # A hidden test is there, so the visible text must not give the total away.
+    assert "12.5" not in data["output"] and "shown when every test is visible" in data["output"]
     good = gradescope_results(good_student(), stdout_visibility="visible", visibility="after_due_date")
     assert {t["status"] for t in good["tests"]} == {"passed"}
     assert good["visibility"] == "after_due_date" and good["stdout_visibility"] == "visible"
