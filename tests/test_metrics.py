@@ -413,3 +413,17 @@ def test_edge_metrics_notes_an_unsettled_start():
     assert edge_metrics(T, y, parse_signal("10")) == []
     with pytest.raises(WblabError):
         edge_metrics(T, y, None)
+
+
+def test_the_shape_of_a_step_that_never_arrived_is_cleared():
+    from wblab.metrics import shape_of_arrived_step
+
+    t = np.linspace(0, 5, 501)
+    stuck = step_metrics(t, 0.5 * (t >= 1.0), 1.0, t_step=1.0)
+    assert stuck.overshoot_pct == 0.0 and not stuck.reached_90  # what the raw metrics say
+    cleared = shape_of_arrived_step(stuck)
+    assert cleared.overshoot_pct is None and cleared.zeta is None and cleared.settling_time is None
+    assert "never reached 90 %" in cleared.notes[0]
+    y = 1 - np.exp(-3 * np.clip(t - 1, 0, None)) * (t >= 1)
+    good = step_metrics(t, np.where(t >= 1, y, 0.0), 1.0, t_step=1.0)
+    assert shape_of_arrived_step(good) is good

@@ -53,7 +53,7 @@ def test_a_raising_controller_names_the_time():
                 raise RuntimeError("late")
             return 50.0, 50.0
 
-    with pytest.raises(ControllerError, match="RuntimeError: late at t = 0.06 s") as e:
+    with pytest.raises(ControllerError, match="at t = 0.06 s, update\\(\\) raised RuntimeError: late") as e:
         simulate(Late(), P, duration=0.2)
     assert e.value.kind == "exception"
 

@@ -448,6 +448,17 @@ def edge_metrics(
     return results
 
 
+def shape_of_arrived_step(m: StepMetrics) -> StepMetrics:
+    """``m`` with overshoot, ζ and settling time cleared (``None``, with a note) when the response
+    never reached 90 % of the step. They describe a step that arrived: "0 % overshoot, ζ ≥ 1" of
+    a response that never moved (or went the wrong way) would read as a perfect step. The grader
+    and ``simulate``'s tables both apply this rule."""
+    if m.reached_90 or m.overshoot_pct is None and m.zeta is None and m.settling_time is None:
+        return m
+    return replace(m, overshoot_pct=None, zeta=None, zeta_bound=False, settling_time=None,
+                   settled=False, notes=("the response never reached 90 % of the step",) + m.notes)
+
+
 def _with_note(m: StepMetrics, note: str) -> StepMetrics:
     return replace(m, notes=m.notes + (note,))
 

@@ -127,7 +127,7 @@ def simulate(
             out = update(t, seen, ref)
         except Exception as exc:  # any failure of the controller's own code
             raise ControllerError(
-                f"{name}: update() raised {type(exc).__name__}: {exc} at t = {t:.2f} s",
+                f"{name}: at t = {t:.2f} s, update() raised {type(exc).__name__}: {exc}",
                 "exception",
                 t,
             ) from exc

@@ -9,12 +9,12 @@ from wblab.trajectory import Trajectory
 
 def step_report(traj: Trajectory, theta_ref=None, psi_ref=None) -> dict[str, list[dict]]:
     """Step metrics (:mod:`wblab.metrics`) of every step or square-wave edge of each reference."""
-    from wblab.metrics import edge_metrics
+    from wblab.metrics import edge_metrics, shape_of_arrived_step
 
     out = {}
     for axis, col, sig in (("theta", 0, theta_ref), ("psi", 1, psi_ref)):
         edges = sig.edges(float(traj.t[-1])) if sig is not None else []
-        out[axis] = [_in_degrees(m.to_dict())
+        out[axis] = [_in_degrees(shape_of_arrived_step(m).to_dict())
                      for m in edge_metrics(traj.t, traj.angle(axis), edges=edges)] if edges else []
     return out
 

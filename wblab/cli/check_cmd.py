@@ -29,6 +29,7 @@ def check(
         c.print(f"[green]ok[/]   {line}")
     for line in report.problems:
         c.print(f"[red]FAIL[/] {line}")
-    c.print(f"{len(report.passed)} ok, {len(report.problems)} problems")
+    n = len(report.problems)
+    c.print(f"{len(report.passed)} ok, {n} problem{'s' * (n != 1)}")
     if not report.ok:
         raise typer.Exit(1)

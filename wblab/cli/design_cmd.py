@@ -268,9 +268,12 @@ def _verify_table(c, rows: list[dict] | None) -> None:
     c.print(t)
     worst = max(max(r["max_pwm_command"] for r in rows), 0)
     least = min(r["min_pwm_command"] for r in rows)
+    lateral = any(r["loop"] == "yaw" for r in rows)
     c.print(f"PWM commands on these scenarios stayed in [{least:.1f}, {worst:.1f}]. The design model "
-            "is the prediction's own (b/s², the inner loop as its DC gain); the linear cascade adds "
-            "the dirty derivative and the roll loop's dynamics; the plant adds the nonlinearity.")
+            "is the prediction's own (b/s²" + (", the roll loop as its DC gain" if lateral else "")
+            + "); the linear cascade adds the dirty derivative" + (" and the roll loop's dynamics"
+                                                                  if lateral else "")
+            + "; the plant adds the 10 ms sampling, saturation and the nonlinear dynamics.")
 
 
 def _complex(z: complex) -> str:

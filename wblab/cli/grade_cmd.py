@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
 def grade(
     paths: Optional[List[Path]] = typer.Argument(None, help="Submission folders or files (a folder of folders grades a class)."),
     rubric: Path = typer.Option(DEFAULT_RUBRIC, "--rubric", "-r", help="Rubric TOML (schema in docs/grading.md)."),
-    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Submissions graded in parallel  [default: the number of cores]", show_default=False),
+    jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Submissions graded in parallel (default: the number of cores).", show_default=False),
     formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
     outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order."),
     report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
@@ -142,8 +142,12 @@ def _gradescope_submission(folder: Path):
     good = [s for s in found if not s.problem]
     if len(good) == 1:
         return [replace(good[0], id="submission")]
-    problem = ("no controller.py or .m file in your upload" if not good else
-               f"several controllers in your upload ({', '.join(s.id for s in good)}): upload exactly one")
+    if len(good) > 1:
+        problem = f"several controllers in your upload ({', '.join(s.id for s in good)}): upload exactly one"
+    elif len(found) == 1 and found[0].problem:  # e.g. two .m files side by side
+        problem = found[0].problem
+    else:
+        problem = "no controller.py or .m file in your upload"
     return [Submission("submission", folder, "", "", problem)]
 
 def _same_rubric_or_empty(results_dir: Path, rub) -> None:
@@ -176,7 +180,7 @@ def _class_table(c, run) -> None:
     for s in run.students:
         failed = [ch.name for ch in s.checks if not ch.passed]
         if s.verdict != "ok":
-            note = s.message.split("; ")[0]
+            note = s.message
         else:
             note = ", ".join(failed) or "—"
         style = "green" if s.verdict == "ok" and not failed else "yellow" if s.verdict == "ok" else "red"

@@ -9,16 +9,10 @@ import numpy as np
 
 from wblab.grade.results import CheckResult
 from wblab.grade.rubric import METRICS, Check, Scenario
-from wblab.metrics import edge_metrics
+from wblab.metrics import edge_metrics, shape_of_arrived_step
 from wblab.trajectory import Trajectory
 
 _NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
-
-
-def _with_reason(m, reason: str):
-    from dataclasses import replace
-
-    return replace(m, notes=(reason,) + tuple(m.notes))
 
 
 _STEP_FIELD = {"rise_time": "rise_time", "overshoot": "overshoot_pct", "damping": "zeta",
@@ -49,9 +43,9 @@ def _step_value(traj: Trajectory, check: Check, scen: Scenario) -> tuple[float |
         # Overshoot, damping and settling describe a step that arrived: a response that never
         # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
         # "0 % overshoot" would give a do-nothing controller the points.
-        if check.metric in _NEEDS_ARRIVAL and not m.reached_90:
-            m = _with_reason(m, "the response never reached 90 % of the step")
-            v = None
+        if check.metric in _NEEDS_ARRIVAL:
+            m = shape_of_arrived_step(m)
+            v = getattr(m, key)
         if check.metric == "steady_state_error" and v is not None:
             v = abs(math.degrees(v))
         vals.append((v, m))
