@@ -62,3 +62,39 @@ def test_guide_eq_4_7_sign_disagrees_with_full_model():
     ours = lateral_nonlinear(P, (phi, 0.0, 0.0, dpsi), 0.0)[2]
     assert ours == pytest.approx(full, rel=1e-9)
     assert printed == pytest.approx(-full, rel=1e-9) and abs(full) > 1e-3
+
+
+@pytest.mark.parametrize("theta_e", [0.0, math.radians(20), math.radians(-30)])
+def test_printed_jacobian_and_differences_agree_with_the_sympy_model(theta_e):
+    """What `linearize` prints (A_full, B_full, the largest difference and the coupling) against
+    a Jacobian of the independent sympy derivation (tests/symbolic.py), not of wblab's code."""
+    from symbolic import derive, param_args
+
+    from wblab.design_models import in_full_layout
+
+    sym, args = derive(), param_args(P)
+
+    def f(x, F, tau):
+        fl, fr = F / 2 + tau / (2 * P.d), F / 2 - tau / (2 * P.d)
+        M = np.array(sym["M"](*x, *args), dtype=float)
+        rhs = (np.ravel(sym["Q"](x[0], x[1], x[2], fl, fr, *args)) - np.ravel(sym["c"](*x, *args))
+               - np.ravel(sym["dP"](*x, *args)))
+        return np.concatenate([x[3:], np.linalg.solve(M, rhs)])
+
+    x_e, u_e, h = np.array([0, theta_e, 0, 0, 0, 0.0]), np.array([P.F_e(theta_e), 0.0]), 1e-6
+    A = np.column_stack([(f(x_e + h * e, *u_e) - f(x_e - h * e, *u_e)) / (2 * h) for e in np.eye(6)])
+    B = np.column_stack([(f(x_e, *(u_e + h * e)) - f(x_e, *(u_e - h * e))) / (2 * h) for e in np.eye(2)])
+    lin = linearize(P, theta_e)
+    np.testing.assert_allclose(lin.A_full, A, atol=1e-6)
+    np.testing.assert_allclose(lin.B_full, B, atol=1e-6)
+    A_d, B_d = in_full_layout(lin.lon.A, lin.lon.B, lin.lat.A, lin.lat.B)
+    kept_A, kept_B = A_d != 0, B_d != 0
+    kept_A[np.ix_((1, 4), (1, 4))] = True
+    kept_A[np.ix_((0, 2, 3, 5), (0, 2, 3, 5))] = True
+    kept_B[[1, 4], 0] = kept_B[[0, 2, 3, 5], 1] = True
+    diff = max(np.abs(A_d - A)[kept_A].max(), np.abs(B_d - B)[kept_B].max())
+    coupling = max(np.abs(A)[~kept_A].max(), np.abs(B)[~kept_B].max())
+    assert lin.max_difference == pytest.approx(diff, abs=1e-6)
+    assert lin.max_coupling == pytest.approx(coupling, abs=1e-6)
+    if theta_e != 0:  # away from level the lateral model (θ = 0) really differs, and says so
+        assert lin.max_difference > 1e-2

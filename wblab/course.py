@@ -14,6 +14,7 @@ Each lab folder has a ``lab.toml``::
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -26,27 +27,24 @@ from wblab.params import Params, read_toml
 DEFAULT_REL_TOL = 5e-4
 
 
-def _design(kind: str):
+@functools.lru_cache(maxsize=8)
+def _design_entries(kind: str, p: Params) -> dict:
+    """``design pd|slc|pid --json``'s entries at the defaults, computed once per parameter set
+    (a lab.toml may quote several numbers of the same design)."""
     from wblab.design.presets import PD_DEFAULTS, slc_design
+    from wblab.design.report import loop_entries, pid_entries, slc_entries
 
-    def get(p: Params, key: str) -> float:
-        slc = slc_design(p)
-        if kind == "slc":
-            from wblab.design.report import slc_entries
+    slc = slc_design(p)
+    if kind == "slc":
+        return slc_entries(slc)
+    if kind == "pd":
+        from wblab.design.loops import pd_from_wn, wn_for_rise_time
 
-            return slc_entries(slc)[key]
-        if kind == "pd":
-            from wblab.design.loops import pd_from_wn, wn_for_rise_time
-            from wblab.design.report import loop_entries
+        wn = wn_for_rise_time(PD_DEFAULTS["tr"], PD_DEFAULTS["zeta"])
+        return loop_entries(pd_from_wn("pitch", p.b_theta, wn, PD_DEFAULTS["zeta"]))
+    from wblab.design.pid import design_pid
 
-            wn = wn_for_rise_time(PD_DEFAULTS["tr"], PD_DEFAULTS["zeta"])
-            return loop_entries(pd_from_wn("pitch", p.b_theta, wn, PD_DEFAULTS["zeta"]))[key]
-        from wblab.design.pid import design_pid
-        from wblab.design.report import pid_entries
-
-        return pid_entries(design_pid(slc))[key]
-
-    return get
+    return pid_entries(design_pid(slc))
 
 
 def quantity(name: str, p: Params) -> float:
@@ -63,11 +61,8 @@ def quantity(name: str, p: Params) -> float:
         return second_order_predictions(1.0, 0.707)["rise_time"]
     kind, _, key = name.partition(".")
     if kind in ("pd", "slc", "pid") and key:
-        try:
-            v = _design(kind)(p, key)
-        except KeyError:
-            raise WblabError(f"unknown quantity {name!r}") from None
-        if isinstance(v, (int, float)):
+        v = _design_entries(kind, p).get(key)
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
             return float(v)
     raise WblabError(f"unknown quantity {name!r} (known: {', '.join(derived)}, the Appendix A "
                      "names, tr_unit_0707, and pd.*, slc.*, pid.* design entries)")

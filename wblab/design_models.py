@@ -102,32 +102,28 @@ class Linearization:
     max_difference: float  # largest |design-model entry − matching Jacobian entry|
     max_coupling: float  # largest Jacobian entry the decoupled design models leave out
 
-    def design_as_full(self) -> tuple[np.ndarray, np.ndarray]:
-        """The two design models placed in the full state and (F, τ) input layout."""
-        A = np.zeros((6, 6))
-        B = np.zeros((6, 2))
-        A[np.ix_(LON_INDEX, LON_INDEX)] = self.lon.A
-        A[np.ix_(LAT_INDEX, LAT_INDEX)] = self.lat.A
-        B[list(LON_INDEX), 0] = self.lon.B[:, 0]
-        B[list(LAT_INDEX), 1] = self.lat.B[:, 0]
-        return A, B
+
+def in_full_layout(lon_A, lon_B, lat_A, lat_B) -> tuple[np.ndarray, np.ndarray]:
+    """Longitudinal and lateral blocks placed in the full state (φ, θ, ψ, φ̇, θ̇, ψ̇) and the
+    (F, τ) input layout, zeros elsewhere (the coupling the design models leave out)."""
+    A, B = np.zeros((6, 6)), np.zeros((6, 2))
+    A[np.ix_(LON_INDEX, LON_INDEX)] = lon_A
+    A[np.ix_(LAT_INDEX, LAT_INDEX)] = lat_A
+    B[list(LON_INDEX), 0] = np.ravel(lon_B)
+    B[list(LAT_INDEX), 1] = np.ravel(lat_B)
+    return A, B
 
 
 def linearize(p: Params, theta_e: float = 0.0) -> Linearization:
     """Design models and the full plant's Jacobian at θ_e, side by side (Lab 4)."""
     lon, lat = longitudinal(p, theta_e), lateral(p)
     A_full, B_full = full_jacobian(p, theta_e)
-    lin = Linearization(theta_e, p.F_e(theta_e), lon, lat, A_full, B_full, 0.0, 0.0)
-    A_d, B_d = lin.design_as_full()
-    modelled_A = np.zeros((6, 6), bool)
-    modelled_A[np.ix_(LON_INDEX, LON_INDEX)] = True
-    modelled_A[np.ix_(LAT_INDEX, LAT_INDEX)] = True
-    modelled_B = np.zeros((6, 2), bool)
-    modelled_B[list(LON_INDEX), 0] = True
-    modelled_B[list(LAT_INDEX), 1] = True
-    diff = max(np.max(np.abs((A_d - A_full)[modelled_A])), np.max(np.abs((B_d - B_full)[modelled_B])))
-    coupling = max(np.max(np.abs(A_full[~modelled_A])), np.max(np.abs(B_full[~modelled_B])))
-    return Linearization(theta_e, lin.F_e, lon, lat, A_full, B_full, float(diff), float(coupling))
+    A_d, B_d = in_full_layout(lon.A, lon.B, lat.A, lat.B)
+    kept_A, kept_B = (m != 0 for m in in_full_layout(np.ones((2, 2)), np.ones(2), np.ones((4, 4)),
+                                                      np.ones(4)))
+    diff = max(np.max(np.abs((A_d - A_full)[kept_A])), np.max(np.abs((B_d - B_full)[kept_B])))
+    coupling = max(np.max(np.abs(A_full[~kept_A])), np.max(np.abs(B_full[~kept_B])))
+    return Linearization(theta_e, p.F_e(theta_e), lon, lat, A_full, B_full, float(diff), float(coupling))
 
 
 def transfer_functions(lin: Linearization) -> dict[str, object]:

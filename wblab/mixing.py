@@ -11,11 +11,6 @@ def pwm_from_force_torque(p: Params, F: float, tau: float) -> tuple[float, float
     return s * (F + tau / p.d), s * (F - tau / p.d)
 
 
-def force_torque_from_pwm(p: Params, u_l: float, u_r: float) -> tuple[float, float]:
-    """(F, τ) = (k_m(u_l + u_r), k_m d (u_l − u_r)), guide eq. 3.4."""
-    return p.km * (u_l + u_r), p.km * p.d * (u_l - u_r)
-
-
 def motor_forces_from_force_torque(p: Params, F: float, tau: float) -> tuple[float, float]:
     """(f_l, f_r) = (F/2 + τ/2d, F/2 − τ/2d): Lab 2's inverted mixing matrix."""
     return 0.5 * F + 0.5 * tau / p.d, 0.5 * F - 0.5 * tau / p.d

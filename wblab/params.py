@@ -250,8 +250,3 @@ def load_params(path: Path | str | None = None) -> Params:
     if path is None:
         return Params()
     return params_from_mapping(read_toml(path, "parameter file"), where=str(path))
-
-
-def param_names() -> list[str]:
-    """Appendix A names in the guide's order."""
-    return list(APPENDIX_A)

@@ -63,6 +63,12 @@ def _design_inputs(method: str, **kw) -> dict:
     return {"method": method, **{k: v for k, v in kw.items() if v is not None}}
 
 
+def _slc_inputs(a_theta, zeta_theta, a_phi, zeta_phi, a_psi, zeta_psi, limits) -> dict:
+    """The Lab 6 flags as the gains file's [design] table records them (degrees)."""
+    return dict(a_theta_deg=a_theta, zeta_theta=zeta_theta, a_phi_deg=a_phi, zeta_phi=zeta_phi,
+                a_psi_deg=a_psi, zeta_psi=zeta_psi, limits=limits)
+
+
 @friendly
 def pd(
     wn: Optional[float] = typer.Option(None, "--wn", help="Natural frequency ω_n (rad/s)."),
@@ -158,12 +164,12 @@ def slc(
     p = load_params(params_file)
     d = _slc_design(p, a_theta, zeta_theta, a_phi, zeta_phi, a_psi, zeta_psi, limits, min_separation)
     result = slc_entries(d)
+    gains = gains_from_designs(d)
     if verify:
-        result["verify"] = _verify("slc", p, gains_from_designs(d), {"pitch": d.pitch, "yaw": d.yaw})
+        result["verify"] = _verify("slc", p, gains, {"pitch": d.pitch, "yaw": d.yaw})
     if out:
-        write_gains(out, gains_from_designs(d), _design_inputs(
-            "slc", a_theta_deg=a_theta, zeta_theta=zeta_theta, a_phi_deg=a_phi, zeta_phi=zeta_phi,
-            a_psi_deg=a_psi, zeta_psi=zeta_psi, limits=limits))
+        write_gains(out, gains, _design_inputs(
+            "slc", **_slc_inputs(a_theta, zeta_theta, a_phi, zeta_phi, a_psi, zeta_psi, limits)))
     if as_json:
         print_json(result)
         return
@@ -204,12 +210,9 @@ def pid(
     if verify:
         result["verify"] = _verify("pid", p, gains, {"pitch": design.pitch, "yaw": design.yaw})
     if out:
-        write_gains(out, gains,
-                    _design_inputs("pid", a_theta_deg=a_theta, zeta_theta=zeta_theta,
-                                   a_phi_deg=a_phi, zeta_phi=zeta_phi, a_psi_deg=a_psi,
-                                   zeta_psi=zeta_psi, limits=limits, ki_theta=ki_theta,
-                                   ki_psi=ki_psi, zeta_floor=zeta_floor,
-                                   max_overshoot=max_overshoot))
+        write_gains(out, gains, _design_inputs(
+            "pid", **_slc_inputs(a_theta, zeta_theta, a_phi, zeta_phi, a_psi, zeta_psi, limits),
+            ki_theta=ki_theta, ki_psi=ki_psi, zeta_floor=zeta_floor, max_overshoot=max_overshoot))
     if plot:
         from wblab.viz.rlocus import plot_root_loci
 

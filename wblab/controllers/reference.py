@@ -1,5 +1,5 @@
-"""The Lab 5, 6 and 7 reference controllers under SPEC.md's contract ``Controller(params, ts)``,
-with gains from a gains file or the design commands' defaults."""
+"""The Lab 5, 6 and 7 reference controllers (SPEC.md's contract: ``update`` returns PWM), with
+gains from a gains file or the design commands' defaults."""
 
 from __future__ import annotations
 
@@ -23,30 +23,3 @@ def reference_controller(kind: str, params: Params, ts: float, gains: Gains | No
 
         gains = default_gains(kind, params)
     return CascadeController(params, ts, gains, derivative=derivative, **KINDS[kind])
-
-
-class PDController(CascadeController):
-    """Lab 5 (contract form, default gains)."""
-
-    def __init__(self, params: Params, ts: float) -> None:
-        from wblab.design.presets import default_gains
-
-        super().__init__(params, ts, default_gains("pd", params), **KINDS["pd"])
-
-
-class SLCController(CascadeController):
-    """Lab 6 (contract form, default gains)."""
-
-    def __init__(self, params: Params, ts: float) -> None:
-        from wblab.design.presets import default_gains
-
-        super().__init__(params, ts, default_gains("slc", params), **KINDS["slc"])
-
-
-class PIDController(CascadeController):
-    """Lab 7 (contract form, default gains)."""
-
-    def __init__(self, params: Params, ts: float) -> None:
-        from wblab.design.presets import default_gains
-
-        super().__init__(params, ts, default_gains("pid", params), **KINDS["pid"])

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 from wblab.design.gains import Gains
@@ -30,8 +31,10 @@ def gains_from_designs(slc, pitch=None, ki_theta: float = 0.0, ki_psi: float = 0
                  phi_max=slc.phi_max)
 
 
+@functools.lru_cache(maxsize=32)
 def default_gains(kind: str, p: Params) -> Gains:
-    """The gains ``design pd|slc|pid`` would write with no flags."""
+    """The gains ``design pd|slc|pid`` would write with no flags (cached per parameter set:
+    the PID's root-locus search takes a fraction of a second and Params is immutable)."""
     slc = slc_design(p)
     if kind == "pd":
         from wblab.design.loops import pd_from_wn, wn_for_rise_time
