@@ -57,8 +57,10 @@ from pathlib import Path
 from typing import Any
 
 from wblab.errors import WblabError
+from wblab.grade.models.schema import MODEL_KINDS, parse_model_rubric
 from wblab.grade.results import VISIBILITIES
-from wblab.params import APPENDIX_A, Params, load_params, read_toml
+from wblab.grade.rubric_fields import Where, no_unknown, number, params_file, string, table
+from wblab.params import APPENDIX_A, Params, read_toml
 from wblab.signals import Signal, parse_signal
 
 # metric → (bound key, unit, what it is measured on, phrase)
@@ -150,6 +152,17 @@ class Rubric:
     scenarios: tuple[Scenario, ...]
     checks: tuple[Check, ...]
     limits: dict = field(default_factory=dict)
+    model: str | None = None  # dynamics rubrics: "full" (Lab 3) or "simplified" (Lab 2)
+
+    @property
+    def submission_kind(self) -> str:
+        """What discovery looks for: the rubric's kind, and for dynamics which f (Lab 2's or 3's)."""
+        return f"{self.kind}:{self.model}" if self.kind == "dynamics" else self.kind
+
+    @property
+    def grades_models(self) -> bool:
+        """Whether it grades a lab 1–4 file (kinematics, dynamics, answers), not a controller."""
+        return self.kind in MODEL_KINDS
 
     @property
     def max_score(self) -> float:
@@ -159,66 +172,16 @@ class Rubric:
         return next(s for s in self.scenarios if s.name == name)
 
 
-class _Where:
-    """Builds 'file: key: message' lines."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def err(self, key: str, msg: str) -> WblabError:
-        return WblabError(f"{self.path}: {key}: {msg}")
-
-
-def _number(w: _Where, key: str, v: Any, *, positive: bool = False, min_value: float | None = None) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise w.err(key, f"expected a finite number, got {v!r}")
-    if positive and not v > 0:
-        raise w.err(key, f"expected a positive number, got {v!r}")
-    if min_value is not None and v < min_value:
-        raise w.err(key, f"expected a number ≥ {min_value:g}, got {v!r}")
-    return float(v)
-
-
-def _string(w: _Where, key: str, v: Any, choices: tuple[str, ...] | None = None) -> str:
-    if not isinstance(v, str) or not v.strip():
-        raise w.err(key, f"expected a non-empty string, got {v!r}")
-    if choices and v not in choices:
-        raise w.err(key, f"expected one of {', '.join(choices)}, got {v!r}")
-    return v
-
-
-def _table(w: _Where, key: str, v: Any) -> dict:
-    if not isinstance(v, dict):
-        raise w.err(key, f"expected a table, got {type(v).__name__}")
-    return v
-
-
-def _no_unknown(w: _Where, key: str, table: dict, allowed: set[str]) -> None:
-    extra = sorted(set(table) - allowed)
-    if extra:
-        raise w.err(f"{key}.{extra[0]}" if key else extra[0],
-                    f"unknown key; expected one of {', '.join(sorted(allowed))}")
-
-
-def _params_file(w: _Where, key: str, v: Any) -> Params:
-    rel = _string(w, key, v)
-    target = (w.path.parent / rel).resolve()
-    try:
-        return load_params(target)
-    except WblabError as exc:
-        raise w.err(key, str(exc)) from None
-
-
-def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float,
+def _scenario(w: Where, i: int, t: Any, nominal: Params, default_ts: float,
               default_stops: Any) -> Scenario:
     key = f"scenario[{i}]"
-    t = _table(w, key, t)
-    _no_unknown(w, key, t, _SCENARIO_KEYS)
+    t = table(w, key, t)
+    no_unknown(w, key, t, _SCENARIO_KEYS)
     for req in ("name", "duration"):
         if req not in t:
             raise w.err(f"{key}.{req}", "required key missing")
-    name = _string(w, f"{key}.name", t["name"])
-    duration = _number(w, f"{key}.duration", t["duration"], positive=True)
+    name = string(w, f"{key}.name", t["name"])
+    duration = number(w, f"{key}.duration", t["duration"], positive=True)
     refs = {}
     for r in ("theta_ref", "psi_ref"):
         try:
@@ -228,22 +191,22 @@ def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float,
     x0 = t.get("x0", [0, 0, 0, 0, 0, 0])
     if not isinstance(x0, list) or len(x0) != 6:
         raise w.err(f"{key}.x0", "expected six numbers (φ, θ, ψ in °, φ̇, θ̇, ψ̇ in °/s)")
-    x0r = tuple(math.radians(_number(w, f"{key}.x0", v)) for v in x0)
-    ts = _number(w, f"{key}.ts", t.get("ts", default_ts), positive=True)
+    x0r = tuple(math.radians(number(w, f"{key}.x0", v)) for v in x0)
+    ts = number(w, f"{key}.ts", t.get("ts", default_ts), positive=True)
     if ts > duration:
         raise w.err(f"{key}.ts", f"loop period {ts:g} s is longer than the duration {duration:g} s")
     if duration / ts > MAX_PERIODS:
         raise w.err(f"{key}.duration", f"{duration:g} s at {ts:g} s is {duration / ts:.3g} loop "
                                        f"periods; at most {MAX_PERIODS:,} per scenario")
-    model = _string(w, f"{key}.model", t.get("model", "full"), ("full", "simplified"))
-    plant = _params_file(w, f"{key}.plant_params", t["plant_params"]) if "plant_params" in t else nominal
+    model = string(w, f"{key}.model", t.get("model", "full"), ("full", "simplified"))
+    plant = params_file(w, f"{key}.plant_params", t["plant_params"]) if "plant_params" in t else nominal
     if "mismatch" in t:
-        mm = _table(w, f"{key}.mismatch", t["mismatch"])
+        mm = table(w, f"{key}.mismatch", t["mismatch"])
         factors = {}
         for k, v in mm.items():
             if k not in APPENDIX_A:
                 raise w.err(f"{key}.mismatch.{k}", f"unknown parameter; expected one of {', '.join(APPENDIX_A)}")
-            factors[k] = getattr(plant, k) * _number(w, f"{key}.mismatch.{k}", v, positive=True)
+            factors[k] = getattr(plant, k) * number(w, f"{key}.mismatch.{k}", v, positive=True)
         try:
             plant = plant.with_overrides(**factors)
         except WblabError as exc:
@@ -265,10 +228,10 @@ def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float,
     problem = unreachable_pitch(plant, *(math.degrees(v) for v in refs["theta_ref"].extremes(duration)))
     if problem:
         raise w.err(f"{key}.theta_ref", problem)
-    noise = _table(w, f"{key}.noise", t.get("noise", {}))
-    _no_unknown(w, f"{key}.noise", noise, {"angle_deg", "rate_deg_s"})
-    n_ang = math.radians(_number(w, f"{key}.noise.angle_deg", noise.get("angle_deg", 0.0), min_value=0))
-    n_rate = math.radians(_number(w, f"{key}.noise.rate_deg_s", noise.get("rate_deg_s", 0.0), min_value=0))
+    noise = table(w, f"{key}.noise", t.get("noise", {}))
+    no_unknown(w, f"{key}.noise", noise, {"angle_deg", "rate_deg_s"})
+    n_ang = math.radians(number(w, f"{key}.noise.angle_deg", noise.get("angle_deg", 0.0), min_value=0))
+    n_rate = math.radians(number(w, f"{key}.noise.rate_deg_s", noise.get("rate_deg_s", 0.0), min_value=0))
     sub = t.get("substeps", 1)
     if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
         raise w.err(f"{key}.substeps", f"expected a positive integer, got {sub!r}")
@@ -279,28 +242,28 @@ def _scenario(w: _Where, i: int, t: Any, nominal: Params, default_ts: float,
     if reals > 1 and n_ang == 0 and n_rate == 0:
         raise w.err(f"{key}.noise_realizations",
                     f"{reals} realizations of a scenario without noise are one flight; give noise")
-    how = _string(w, f"{key}.noise_score", t.get("noise_score", "worst"), NOISE_SCORES)
+    how = string(w, f"{key}.noise_score", t.get("noise_score", "worst"), NOISE_SCORES)
     return Scenario(name, duration, refs["theta_ref"], refs["psi_ref"], x0r, ts, model, plant,
                     n_ang, n_rate, sub, reals, how)
 
 
-def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
+def _check(w: Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
     key = f"check[{i}]"
-    t = _table(w, key, t)
-    _no_unknown(w, key, t, _CHECK_KEYS)
+    t = table(w, key, t)
+    no_unknown(w, key, t, _CHECK_KEYS)
     for req in ("name", "scenario", "metric", "points"):
         if req not in t:
             raise w.err(f"{key}.{req}", "required key missing")
-    name = _string(w, f"{key}.name", t["name"])
-    scen = _string(w, f"{key}.scenario", t["scenario"])
+    name = string(w, f"{key}.name", t["name"])
+    scen = string(w, f"{key}.scenario", t["scenario"])
     if scen not in scenarios:
         raise w.err(f"{key}.scenario", f"no scenario named {scen!r} (have: {', '.join(scenarios)})")
-    metric = _string(w, f"{key}.metric", t["metric"], tuple(METRICS))
+    metric = string(w, f"{key}.metric", t["metric"], tuple(METRICS))
     bound_key, _, on, _ = METRICS[metric]
     signal = t.get("signal", "theta" if on in ("step", "angle") else "pwm")
     if on in ("step", "angle"):
-        signal = _string(w, f"{key}.signal", signal, SIGNALS if on == "angle" else ("theta", "psi"))
-    points = _number(w, f"{key}.points", t["points"], min_value=0)
+        signal = string(w, f"{key}.signal", signal, SIGNALS if on == "angle" else ("theta", "psi"))
+    points = number(w, f"{key}.points", t["points"], min_value=0)
     other = {"max": "min", "min": "max"}.get(bound_key or "", None)
     if other and other in t:
         raise w.err(f"{key}.{other}", f"metric {metric} takes '{bound_key}', not '{other}'")
@@ -308,7 +271,7 @@ def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
     if bound_key:
         if bound_key not in t:
             raise w.err(f"{key}.{bound_key}", f"metric {metric} needs its bound '{bound_key}'")
-        bound = _number(w, f"{key}.{bound_key}", t[bound_key], min_value=0)
+        bound = number(w, f"{key}.{bound_key}", t[bound_key], min_value=0)
     elif "max" in t or "min" in t:
         raise w.err(key, f"metric {metric} takes no bound")
     edge = t.get("edge")
@@ -325,15 +288,15 @@ def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
         raise w.err(f"{key}.edge", f"metric {metric} is not measured on a step")
     partial = t.get("partial")
     if partial is not None:
-        partial = _number(w, f"{key}.partial", partial, positive=True)
+        partial = number(w, f"{key}.partial", partial, positive=True)
         if bound_key is None:
             raise w.err(f"{key}.partial", f"metric {metric} is pass/fail")
-    vis = _string(w, f"{key}.visibility", t.get("visibility", "visible"), VISIBILITIES)
+    vis = string(w, f"{key}.visibility", t.get("visibility", "visible"), VISIBILITIES)
     window = t.get("window")
     if window is not None:
         if not isinstance(window, list) or len(window) != 2:
             raise w.err(f"{key}.window", "expected [start, end] in seconds")
-        a, b = (_number(w, f"{key}.window", v, min_value=0) for v in window)
+        a, b = (number(w, f"{key}.window", v, min_value=0) for v in window)
         if not a < b <= sc.duration:
             raise w.err(f"{key}.window", f"expected start < end ≤ {sc.duration:g} s, got [{a:g}, {b:g}]")
         window = (a, b)
@@ -341,7 +304,7 @@ def _check(w: _Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
     if at is not None:
         if metric != "equilibrium_force":
             raise w.err(f"{key}.at", "only equilibrium_force is measured at one instant")
-        at = _number(w, f"{key}.at", at, min_value=0)
+        at = number(w, f"{key}.at", at, min_value=0)
         if at > sc.duration:
             raise w.err(f"{key}.at", f"expected a time within the {sc.duration:g} s scenario")
     requires = t.get("requires", [])
@@ -359,30 +322,12 @@ def _shown_with(needed: str, shown: str) -> bool:
     return shown == "hidden" or needed == "visible" or needed == shown
 
 
-def load_rubric(path: Path | str) -> Rubric:
-    """Read and validate a rubric; every problem is one line naming the file and the key."""
-    path = Path(path)
-    data = read_toml(path, "rubric")
-    w = _Where(path)
-    _no_unknown(w, "", data, {"rubric", "scenario", "check", "limits"})
-    head = _table(w, "rubric", data.get("rubric", None) if "rubric" in data else None) if "rubric" in data else None
-    if head is None:
-        raise w.err("rubric", "missing [rubric] table (name, lab)")
-    _no_unknown(w, "rubric", head, _RUBRIC_KEYS)
-    for req in ("name", "lab"):
-        if req not in head:
-            raise w.err(f"rubric.{req}", "required key missing")
-    name = _string(w, "rubric.name", head["name"])
-    lab = head["lab"]
-    if isinstance(lab, bool) or not isinstance(lab, int) or not 1 <= lab <= 7:
-        raise w.err("rubric.lab", f"expected a lab number 1–7, got {lab!r}")
-    kind = _string(w, "rubric.kind", head.get("kind", "any"), KINDS)
-    seed = head.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise w.err("rubric.seed", f"expected an integer, got {seed!r}")
-    ts = _number(w, "rubric.ts", head.get("ts", 0.01), positive=True)
-    nominal = (_params_file(w, "rubric.controller_params", head["controller_params"])
-               if "controller_params" in head else Params())
+def _controller_rubric(w: Where, data: dict, head: dict, nominal: Params) -> tuple[tuple, tuple]:
+    """The scenarios (flights) and checks of a controller rubric."""
+    no_unknown(w, "rubric", head, _RUBRIC_KEYS)
+    ts = number(w, "rubric.ts", head.get("ts", 0.01), positive=True)
+    if "controller_params" in head:
+        nominal = params_file(w, "rubric.controller_params", head["controller_params"])
     scen_list = data.get("scenario", [])
     if not isinstance(scen_list, list) or not scen_list:
         raise w.err("scenario", "expected at least one [[scenario]]")
@@ -402,10 +347,16 @@ def load_rubric(path: Path | str) -> Rubric:
             raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
         seen.add((c.scenario, c.name))
         checks.append(c)
+    return nominal, tuple(scenarios.values()), tuple(checks)
+
+
+def _check_requirements(w: Where, checks) -> None:
+    """Every ``requires`` names another check of the same scenario that is shown whenever the
+    check itself is (its message names it)."""
     by_key = {(c.scenario, c.name): c for c in checks}
     for i, c in enumerate(checks):
         for r in c.requires:
-            if r == c.name or (c.scenario, r) not in seen:
+            if r == c.name or (c.scenario, r) not in by_key:
                 raise w.err(f"check[{i}].requires", f"no other check {r!r} in scenario {c.scenario!r}")
             needed = by_key[(c.scenario, r)].visibility
             if not _shown_with(needed, c.visibility):
@@ -414,23 +365,61 @@ def load_rubric(path: Path | str) -> Rubric:
                             f"{c.visibility} check {c.name!r} requires {r!r}, which is {needed}: "
                             f"its message would name that check; make {r!r} {c.visibility} "
                             f"or this one {needed}")
+
+
+def load_rubric(path: Path | str, params: Params | None = None) -> Rubric:
+    """Read and validate a rubric; every problem is one line naming the file and the key.
+
+    ``params`` (``--params``: a lab group's own machine) replaces Appendix A as the nominal
+    parameters: what scenarios fly and what the student's code is told, unless the rubric names
+    files of its own for those (``controller_params``, ``plant_params``, ``params``), which are
+    deliberate and win."""
+    path = Path(path)
+    data = read_toml(path, "rubric")
+    w = Where(path)
+    no_unknown(w, "", data, {"rubric", "scenario", "check", "limits"})
+    head = table(w, "rubric", data.get("rubric", None) if "rubric" in data else None) if "rubric" in data else None
+    if head is None:
+        raise w.err("rubric", "missing [rubric] table (name, lab)")
+    for req in ("name", "lab"):
+        if req not in head:
+            raise w.err(f"rubric.{req}", "required key missing")
+    name = string(w, "rubric.name", head["name"])
+    lab = head["lab"]
+    if isinstance(lab, bool) or not isinstance(lab, int) or not 1 <= lab <= 7:
+        raise w.err("rubric.lab", f"expected a lab number 1–7, got {lab!r}")
+    kind = string(w, "rubric.kind", head.get("kind", "any"), KINDS + MODEL_KINDS)
+    seed = head.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise w.err("rubric.seed", f"expected an integer, got {seed!r}")
+    nominal = params if params is not None else Params()
+    model = None
+    if kind in MODEL_KINDS:
+        if "params" in head:
+            nominal = params_file(w, "rubric.params", head["params"])
+        nominal, model, scenarios, checks = parse_model_rubric(w, data, head, kind, seed, nominal)
+    else:
+        nominal, scenarios, checks = _controller_rubric(w, data, head, nominal)
+    _check_requirements(w, checks)
     total = sum(c.points for c in checks)
-    if "points" in head and abs(_number(w, "rubric.points", head["points"]) - total) > 1e-9:
+    if "points" in head and abs(number(w, "rubric.points", head["points"]) - total) > 1e-9:
         raise w.err("rubric.points", f"is {head['points']} but the checks' points add up to {total:g}")
-    limits = _table(w, "limits", data.get("limits", {}))
+    limits = table(w, "limits", data.get("limits", {}))
     from wblab.grade.sandbox.limits import RENAMED, from_rubric
 
     for k in limits:
         if k in RENAMED:
             raise w.err(f"limits.{k}", f"budgets count CPU seconds now, not the grader's waiting: "
                                        f"use {RENAMED[k]} (see docs/grading.md, Limits)")
-    _no_unknown(w, "limits", limits, _LIMIT_KEYS)
+    no_unknown(w, "limits", limits, _LIMIT_KEYS)
     for k, v in limits.items():
-        _number(w, f"limits.{k}", v, positive=True)
+        number(w, f"limits.{k}", v, positive=True)
     try:
         from_rubric(limits)
     except ValueError as exc:
         raise w.err("limits", str(exc).replace("Limits.", "")) from None
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    return Rubric(name, lab, str(path), digest, kind, seed, nominal, tuple(scenarios.values()),
-                  tuple(checks), dict(limits))
+    digest = hashlib.sha256(path.read_bytes())
+    if params is not None:  # another machine is another rubric: --resume must not reuse its grades
+        digest.update(repr(sorted(params.values().items())).encode())
+    return Rubric(name, lab, str(path), digest.hexdigest(), kind, seed, nominal, scenarios,
+                  checks, dict(limits), model)
