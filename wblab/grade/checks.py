@@ -110,6 +110,13 @@ def _fmt(v: float, unit: str) -> str:
     return f"{v:.3g}{(' ' + unit) if unit and unit not in ('%', '°') else unit}"
 
 
+def unscored(check, why: str) -> CheckResult:
+    """A check of any rubric kind that could not be scored, and why (0 points)."""
+    return CheckResult(name=check.name, scenario=check.scenario, score=0.0, max_score=check.points,
+                       passed=False, measured=None, bound=check.bound, message=f"{NOT_SCORED}: {why}",
+                       visibility=check.visibility, metric=check.metric, signal=check.signal)
+
+
 def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
                 ended: str | None = None, nonfinite: bool = False) -> CheckResult:
     """Score ``check`` on the scenario's trajectory.
@@ -132,8 +139,7 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
         return CheckResult(score=check.points, passed=True, measured=None,
                            message="commands finite at every loop period", **base)
     if ended or traj is None:
-        return CheckResult(score=0.0, passed=False, measured=None,
-                           message=f"{NOT_SCORED}: {ended or 'the scenario did not run'}", **base)
+        return unscored(check, ended or "the scenario did not run")
     value, note, edge_time = measure(check, scen, traj)
     if value is not None and not math.isfinite(value):
         # e.g. PWM of 1.7e308 makes the force infinite: a failed check, never a crash later on
@@ -145,7 +151,7 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
                            message=f"{phrase} not measured: {note}", **base)
     passed, frac = credit(check, value)
     if check.metric == "pwm_limits":
-        msg = (f"PWM commands stayed in [0, 100]" if passed else
+        msg = ("PWM commands stayed in [0, 100]" if passed else
                f"PWM commands left [0, 100] by up to {value:.3g} PWM before clipping")
     else:
         op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}

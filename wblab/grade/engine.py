@@ -16,10 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from wblab.dynamics import State
-from wblab.grade.checks import score_check, score_rubric
+from wblab.grade.checks import score_rubric
 from wblab.grade.results import StudentResult
 from wblab.grade.rubric import Rubric, Scenario
 from wblab.grade.submissions import Submission
+from wblab.grade.verdicts import failure_verdict, record_usage, refusal
 from wblab.plant import Plant, clip_pwm
 from wblab.sensors import SensorSpec, Sensors
 from wblab.trajectory import Trajectory
@@ -154,10 +155,7 @@ def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: floa
                         f.ended, f.kind = exc.verdict.message, exc.verdict.kind
                 info.setdefault("failure", exc.verdict)
             finally:
-                info["stdout"] = info.get("stdout", "") + session.stdout
-                info["stderr"] = info.get("stderr", "") + session.stderr
-                info["cpu_seconds"] = info.get("cpu_seconds", 0.0) + session.cpu_used
-                info["machine_busy"] = info.get("machine_busy", False) or session.machine_busy
+                record_usage(info, session)
     except SubmissionFailed as exc:  # refused before it ran (unreadable or oversized submission)
         for f in flights:
             if f.active:
@@ -173,20 +171,14 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
     """
     from wblab.grade.sandbox.limits import from_rubric
 
+    if rubric.grades_models:  # labs 1–4: functions called at samples, or answers read
+        from wblab.grade.models.engine import grade_model_submission
+
+        return grade_model_submission(sub, rubric, isolation=isolation, limits=limits)
     t0 = time.monotonic()
-    if sub.problem:
-        verdict = "infrastructure" if sub.infrastructure else (sub.verdict or "no_submission")
-        result = StudentResult(sub.id, 0.0, rubric.max_score, verdict, sub.problem,
-                               [score_check(c, rubric.scenario(c.scenario), None, sub.problem)
-                                for c in rubric.checks], kind=sub.kind or "", submission_hash=sub.hash,
-                               infrastructure_error=sub.infrastructure)
-        return result, {}
-    if rubric.kind != "any" and sub.kind != rubric.kind:
-        msg = f"this rubric grades {rubric.kind} controllers; the submission is {sub.kind}"
-        result = StudentResult(sub.id, 0.0, rubric.max_score, "no_submission", msg,
-                               [score_check(c, rubric.scenario(c.scenario), None, msg)
-                                for c in rubric.checks], kind=sub.kind, submission_hash=sub.hash)
-        return result, {}
+    refused = refusal(sub, rubric)
+    if refused is not None:
+        return refused, {}
     if limits is None:
         limits = from_rubric(rubric.limits)
     imu = sub.kind == "mathscript"
@@ -201,19 +193,8 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
         flown[f.scen.name].append((f.trajectory(), f.ended, f.nonfinite))
     trajs = {name: runs[0][0] for name, runs in flown.items()}  # pictures: the first realization
     checks = score_rubric(rubric, flown)
-    failed = [f for f in flights.values() if f.ended]
-    if failed:
-        # The grader's own failure outranks the student's: such a grade cannot stand as it is.
-        infra = [f for f in failed if f.kind == "infrastructure"]
-        verdict = (infra or failed)[0].kind or "exception"
-        # A failure of the whole submission ends every scenario still flying with the same words:
-        # said once, after the scenarios it ended.
-        by_reason: dict[str, list[str]] = {}
-        for f in failed:
-            by_reason.setdefault(f.ended, []).append(f.label)
-        message = "; ".join(f"{', '.join(names)}: {why}" for why, names in by_reason.items())
-    else:
-        verdict, message = "ok", "ran to the end of every scenario"
+    verdict, message = failure_verdict([(f.label, f.ended, f.kind) for f in flights.values() if f.ended],
+                                       "ran to the end of every scenario")
     if sub.note:
         message += f" (note: {sub.note})"
     result = StudentResult(
