@@ -51,11 +51,13 @@ def _hidden(name: str) -> bool:
     return name.startswith(".") or name.startswith("__")
 
 
-def is_one_submission(folder: Path) -> bool:
+def is_one_submission(folder: Path, kind: str = "any") -> bool:
     """A folder is one submission if it holds ``controller.py`` at its top level, or if it has
     no subfolder and exactly one controller at its top level (a .py defining class Controller,
-    or a .m). Otherwise it is a class (whose entries may be single files such as ``zoe.py``)."""
-    from wblab.grade.discovery.finder import MAX_PARSE, defines_controller
+    or a .m). Otherwise it is a class (whose entries may be single files such as ``zoe.py``).
+    For a labs 1–4 rubric read ``kinematics.py`` / ``dynamics.py`` / ``answers.toml`` and the
+    names they define for the controller's."""
+    from wblab.grade.discovery.finder import ANSWERS_FILE, MAX_PARSE, defines_target, target_of
     from wblab.grade.discovery.safe_io import Unreadable, read_regular
     from wblab.grade.lms import canvas, gradescope_export
 
@@ -66,6 +68,8 @@ def is_one_submission(folder: Path) -> bool:
             entries = [e for e in it if not _hidden(e.name)]
     except OSError:
         return False
+    target = target_of(kind)
+    named = ANSWERS_FILE if kind == "answers" else target.file_name
     candidates, folders = 0, 0
     for e in entries:
         try:
@@ -77,23 +81,31 @@ def is_one_submission(folder: Path) -> bool:
             folders += 1
         elif not stat.S_ISREG(st.st_mode):
             continue
-        elif e.name.lower() == "controller.py":
+        elif e.name.lower() == named:
             return True
-        elif suffix == ".m":
+        elif kind == "answers":
+            continue
+        elif suffix == ".m" and named == "controller.py":
             candidates += 1
         elif suffix == ".py":
             try:
-                candidates += bool(defines_controller(read_regular(e.path, MAX_PARSE, st)))
+                candidates += bool(defines_target(read_regular(e.path, MAX_PARSE, st), target))
             except Unreadable:
                 pass
     return candidates == 1 and folders == 0
 
 
+_NAMED_FILES = ("controller.py", "kinematics.py", "dynamics.py", "answers.toml")
+
+
 def _single_id(p: Path) -> str:
     p = Path(os.path.abspath(p))
-    if p.is_file() and p.name.lower() == "controller.py":
+    if p.is_file() and p.name.lower() in _NAMED_FILES:  # the student is the folder it is in
         return p.parent.name
     return p.stem if p.is_file() else p.name
+
+
+_FILES = {"answers": ".toml", "kinematics": ".py", "dynamics": ".py"}
 
 
 def _class_entries(folder: Path, kind: str, found: list, skipped: list[NotGraded]) -> None:
@@ -125,7 +137,7 @@ def _class_entries(folder: Path, kind: str, found: list, skipped: list[NotGraded
                 found.append((e.name, e.name, Path(e.path)))
         elif stat.S_ISREG(st.st_mode):
             suffix = Path(e.name).suffix.lower()
-            if suffix in (".py", ".m"):
+            if suffix in (".py", ".m") or (suffix == ".toml" and kind == "answers"):
                 found.append((Path(e.name).stem, e.name, Path(e.path)))
             elif suffix == ".zip":
                 from wblab.grade.lms import zip_entry
@@ -133,7 +145,7 @@ def _class_entries(folder: Path, kind: str, found: list, skipped: list[NotGraded
                 zip_entry(Path(e.path), found, skipped, kind=kind)
             else:
                 skipped.append(NotGraded(label, "not a submission (a student's submission is a "
-                                                "folder, a .py or .m file, or a .zip)"))
+                                                f"folder, a {_FILES.get(kind.partition(':')[0], '.py or .m')} file, or a .zip)"))
         else:
             skipped.append(NotGraded(label, "not a regular file or folder"))
 
@@ -184,7 +196,7 @@ def discover_class(paths: list[Path], kind: str = "any") -> Discovery:
                 zip_entry(p, found, skipped, top=True, kind=kind)
             else:
                 found.append((_single_id(p), p.name, p))
-        elif is_one_submission(p):
+        elif is_one_submission(p, kind):
             found.append((_single_id(p), p.name, p))
         else:
             _class_entries(p, kind, found, skipped)

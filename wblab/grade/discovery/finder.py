@@ -102,19 +102,64 @@ def _listing_hash(listing: Listing) -> str:
     return h.hexdigest()
 
 
-def parse_module(source: bytes) -> tuple[bool | None, frozenset[str]]:
-    """(does the module define ``class Controller`` at its top level — also inside a top-level
-    ``if``/``try`` —, the module names it imports anywhere); (None, ∅) if it does not parse."""
+@dataclass(frozen=True)
+class Target:
+    """What a rubric grades in a student's files: the names a candidate defines at its top level
+    (any one of them), the file name that is the candidate when none does, and how to say it."""
+
+    names: frozenset[str]
+    file_name: str
+    defines: str   # "defines class Controller"
+    noun: str      # "Python controller"
+    arity: int | None = None  # positional parameters of the function graded, where labs share a name
+
+    def with_arity(self, arity: int, signature: str) -> "Target":
+        from dataclasses import replace
+
+        return replace(self, arity=arity, defines=f"defines {signature}")
+
+
+TARGETS = {
+    "controller": Target(frozenset({"Controller"}), "controller.py", "defines class Controller",
+                         "Python controller"),
+    "kinematics": Target(frozenset({"rotate", "key_points"}), "kinematics.py",
+                         "defines rotate or key_points", "kinematics file"),
+    "dynamics": Target(frozenset({"f"}), "dynamics.py", "defines f", "dynamics file"),
+}
+ANSWERS_FILE = "answers.toml"
+
+
+# Labs 2 and 3 both submit dynamics.py with an f: the signature tells a student's two apart.
+SIGNATURES = {"simplified": (4, "f(state, force, torque, params)"), "full": (3, "f(state, pwm, params)")}
+
+
+def target_of(kind: str) -> Target:
+    """The Python file a rubric's ``submission_kind`` grades (controllers for python, mathscript
+    and any); ``dynamics:simplified`` and ``dynamics:full`` pick Lab 2's or Lab 3's f."""
+    kind, _, model = kind.partition(":")
+    target = TARGETS.get(kind, TARGETS["controller"])
+    if kind == "dynamics" and model in SIGNATURES:
+        target = target.with_arity(*SIGNATURES[model])
+    return target
+
+
+def parse_module(source: bytes) -> tuple[dict[str, int | None] | None, frozenset[str]]:
+    """(the class and function names the module defines at its top level — also inside a
+    top-level ``if``/``try`` —, each function's number of positional parameters (None for a
+    class), the module names it imports anywhere); (None, ∅) if it does not parse."""
     try:
         tree = ast.parse(source)
     except (SyntaxError, ValueError, MemoryError, RecursionError):
         return None, frozenset()
-    defines = False
+    defined: dict[str, int | None] = {}
     todo = list(tree.body)
     while todo:
         node = todo.pop()
-        if isinstance(node, ast.ClassDef) and node.name == "Controller":
-            defines = True
+        if isinstance(node, ast.ClassDef):
+            defined[node.name] = None
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            a = node.args
+            defined[node.name] = len(a.posonlyargs) + len(a.args)
         if isinstance(node, (ast.If, ast.Try)):
             todo.extend(node.body)
             todo.extend(node.orelse)
@@ -135,18 +180,26 @@ def parse_module(source: bytes) -> tuple[bool | None, frozenset[str]]:
                     imports.update(a.name for a in node.names)
     except RecursionError:
         pass
-    return defines, frozenset(imports)
+    return defined, frozenset(imports)
+
+
+def defines_target(source: bytes, target: Target) -> bool | None:
+    """True if the module defines one of the target's names at its top level (also inside a
+    top-level ``if``/``try``), False if not, None if it does not parse."""
+    defined = parse_module(source)[0]
+    return None if defined is None else bool(set(defined) & target.names)
 
 
 def defines_controller(source: bytes) -> bool | None:
-    """True if the module defines ``class Controller`` at its top level (also inside a top-level
-    ``if``/``try``), False if not, None if it does not parse."""
-    return parse_module(source)[0]
+    """True if the module defines ``class Controller`` at its top level, False if not, None if it
+    does not parse."""
+    return defines_target(source, TARGETS["controller"])
 
 
 @dataclass
 class _Scan:
     defining: list[Listed] = field(default_factory=list)   # .py defining class Controller
+    matching: list[Listed] = field(default_factory=list)   # ... with the target's signature
     named: list[Listed] = field(default_factory=list)      # controller.py (any case)
     broken: list[Listed] = field(default_factory=list)     # .py that does not parse
     unparsed: list[str] = field(default_factory=list)      # .py not parsed, with why
@@ -156,7 +209,7 @@ class _Scan:
     links: list[str] = field(default_factory=list)         # .py/.m/gains.toml that are links etc.
 
 
-def _scan(listing: Listing) -> _Scan:
+def _scan(listing: Listing, target: Target) -> _Scan:
     s = _Scan()
     for f in listing.files:
         suffix = PurePosixPath(f.rel).suffix.lower()
@@ -164,18 +217,20 @@ def _scan(listing: Listing) -> _Scan:
             s.m.append(f)
         elif suffix == ".py":
             s.py.append(f)
-            if PurePosixPath(f.rel).name.lower() == "controller.py":
+            if PurePosixPath(f.rel).name.lower() == target.file_name:
                 s.named.append(f)
             try:
-                verdict, imports = parse_module(read_regular(f.path, MAX_PARSE, f.st))
+                defined, imports = parse_module(read_regular(f.path, MAX_PARSE, f.st))
             except Unreadable as exc:
                 s.unparsed.append(f"{f.rel} {exc}")
                 continue
             s.imports[f.rel] = imports
-            if verdict is None:
+            if defined is None:
                 s.broken.append(f)
-            elif verdict:
+            elif set(defined) & target.names:
                 s.defining.append(f)
+                if target.arity is not None and any(defined.get(n) == target.arity for n in target.names):
+                    s.matching.append(f)
     for o in listing.others:
         if PurePosixPath(o.rel).suffix.lower() in (".py", ".m", ".toml"):
             s.links.append(o.rel)
@@ -186,7 +241,7 @@ def _names(items: list[Listed]) -> str:
     return ", ".join(i.rel for i in items)
 
 
-def _python_choice(s: _Scan) -> tuple[list[Listed], str]:
+def _python_choice(s: _Scan, target: Target) -> tuple[list[Listed], str]:
     """The Python candidates and how they were found."""
     if s.defining:
         # A file that defines a Controller another candidate imports is that one's helper (e.g.
@@ -194,9 +249,11 @@ def _python_choice(s: _Scan) -> tuple[list[Listed], str]:
         stems = {f.rel: PurePosixPath(f.rel).stem for f in s.defining}
         kept = [f for f in s.defining
                 if not any(stems[f.rel] in s.imports.get(g.rel, ()) for g in s.defining if g is not f)]
-        return (kept if len(kept) == 1 else s.defining), "defines class Controller"
+        if len(kept) > 1 and len(s.matching) == 1:  # Lab 2's dynamics.py beside Lab 3's
+            return s.matching, target.defines
+        return (kept if len(kept) == 1 else s.defining), target.defines
     if len(s.named) == 1:
-        return s.named, "named controller.py"
+        return s.named, f"named {target.file_name}"
     if not s.named and len(s.py) == 1 and s.broken:
         return s.py, "the only .py file"
     return [], ""
@@ -205,19 +262,22 @@ def _python_choice(s: _Scan) -> tuple[list[Listed], str]:
 NOTHING = "no controller.py, no other .py file defining class Controller and no .m file"
 
 
-def _nothing_message(s: _Scan, where: str) -> str:
+def _nothing_message(s: _Scan, where: str, target: Target) -> str:
     extra = []
+    what = target.defines.removeprefix("defines ")
     if s.broken:
-        extra.append(f"these .py files do not parse, so none could be checked for class "
-                     f"Controller: {_names(s.broken)}")
+        extra.append(f"these .py files do not parse, so none could be checked for {what}: "
+                     f"{_names(s.broken)}")
     if s.unparsed:
         extra.append("not read: " + "; ".join(s.unparsed))
     if s.links:
         extra.append("links are not followed: " + ", ".join(s.links))
     if len(s.named) > 1:
-        extra.append(f"several files named controller.py and none defines class Controller: "
+        extra.append(f"several files named {target.file_name} and none {target.defines}: "
                      f"{_names(s.named)}")
-    return f"{NOTHING} {where}" + (f" ({'; '.join(extra)})" if extra else "")
+    nothing = (NOTHING if target is TARGETS["controller"] else
+               f"no {target.file_name} and no other .py file that {target.defines}")
+    return f"{nothing} {where}" + (f" ({'; '.join(extra)})" if extra else "")
 
 
 def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest: str,
@@ -227,9 +287,13 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
 
     if listing.refused:
         return sub(kind="", problem=listing.refused, verdict="import_error")
-    s = _scan(listing)
-    py, how = _python_choice(s)
-    ms = s.m
+    if kind == "answers":
+        return _answers_submission(sid, root, listing, digest, source, where)
+    target = target_of(kind)
+    kind = kind.partition(":")[0]
+    s = _scan(listing, target)
+    py, how = _python_choice(s, target)
+    ms = s.m if target is TARGETS["controller"] else []  # labs 1–4 are Python files
     note = None
     if kind == "python" and py and ms:
         note = f"graded {py[0].rel}: this rubric grades Python controllers (not read: {_names(ms)})"
@@ -238,7 +302,7 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
         note = f"graded {ms[0].rel}: this rubric grades .m controllers (not read: {_names(py)})"
         py = []
     if len(py) > 1:
-        return sub(kind="python", problem=f"several Python controllers ({_names(py)} each {how}): "
+        return sub(kind="python", problem=f"several {target.noun}s ({_names(py)} each {how}): "
                                           "submit exactly one")
     if len(ms) > 1:
         return sub(kind="mathscript", problem=f"several .m files ({_names(ms)}): submit one")
@@ -246,7 +310,7 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
         return sub(kind="", problem=f"both a Python controller ({py[0].rel}) and a .m file "
                                     f"({ms[0].rel}): submit one of them")
     if not py and not ms:
-        return sub(kind="", problem=_nothing_message(s, where))
+        return sub(kind="", problem=_nothing_message(s, where, target))
     chosen = (py or ms)[0]
     rel = PurePosixPath(chosen.rel)
     folder = root.joinpath(*rel.parent.parts) if rel.parent.parts else root
@@ -256,6 +320,26 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
     notes = "; ".join(n for n in (note, gnote) if n) or None
     return Submission(sid, folder, "mathscript", digest, gains=gains, note=notes, entry=rel.name,
                       source=source)
+
+
+def _answers_submission(sid: str, root: Path, listing: Listing, digest: str, source: str,
+                        where: str) -> Submission:
+    """Lab 4: the file named answers.toml, wherever it sits, or else the only .toml file."""
+    tomls = [f for f in listing.files if PurePosixPath(f.rel).suffix.lower() == ".toml"]
+    named = [f for f in tomls if PurePosixPath(f.rel).name.lower() == ANSWERS_FILE]
+    chosen = named or (tomls if len(tomls) == 1 else [])
+    if len(chosen) > 1:
+        return Submission(sid, root, "answers", digest, source=source,
+                          problem=f"several {ANSWERS_FILE} files ({_names(chosen)}): submit one")
+    if not chosen:
+        links = [o.rel for o in listing.others if PurePosixPath(o.rel).suffix.lower() == ".toml"]
+        extra = f" (links are not followed: {', '.join(links)})" if links else ""
+        many = f" (several .toml files and none is named {ANSWERS_FILE}: {_names(tomls)})" if tomls else ""
+        return Submission(sid, root, "", digest, source=source,
+                          problem=f"no {ANSWERS_FILE} {where}{many}{extra}")
+    rel = PurePosixPath(chosen[0].rel)
+    folder = root.joinpath(*rel.parent.parts) if rel.parent.parts else root
+    return Submission(sid, folder, "answers", digest, entry=rel.name, source=source)
 
 
 def find_submission(sid: str, path: Path, kind: str = "any", *, source: str | None = None,
@@ -296,6 +380,8 @@ def _file_submission(sid: str, path: Path, st: os.stat_result, source: str) -> S
                           verdict="import_error", source=source)
     digest = content_hash(path)
     suffix = path.suffix.lower()
+    if suffix == ".toml":
+        return Submission(sid, path, "answers", digest, source=source)
     if suffix == ".py":
         return Submission(sid, path, "python", digest, source=source)
     if suffix == ".m":
@@ -304,8 +390,8 @@ def _file_submission(sid: str, path: Path, st: os.stat_result, source: str) -> S
         return Submission(sid, path, "mathscript", digest, gains=gains,
                           note=note and note.replace("beside it", f"beside {path.name}"),
                           source=source)
-    return Submission(sid, path, "", digest, f"{path.name}: not a .py controller or a .m file",
-                      source=source)
+    return Submission(sid, path, "", digest, f"{path.name}: not a .py file, a .m file or an "
+                      f"{ANSWERS_FILE}", source=source)
 
 
 def mathscript_gains(folder: Path, m_file: Listed) -> tuple[tuple[float, ...] | None, str | None]:

@@ -35,11 +35,12 @@ def staging_dir(prefix: str) -> Path:
     return Path(d)
 
 
-def _has_code(folder: Path) -> bool:
+def _has_code(folder: Path, kind: str) -> bool:
     from wblab.grade.discovery.safe_io import walk
 
     listing = walk(folder)
-    return bool(listing.refused) or any(f.rel.lower().endswith((".py", ".m")) for f in listing.files)
+    wanted = (".toml",) if kind == "answers" else (".py", ".m")
+    return bool(listing.refused) or any(f.rel.lower().endswith(wanted) for f in listing.files)
 
 
 def class_entries_hook(folder: Path, kind: str, found: list, skipped: list) -> bool:
@@ -79,16 +80,17 @@ def zip_entry(path: Path, found: list, skipped: list, top: bool = False, kind: s
 
         root = dest
         inner = [p for p in root.iterdir() if not p.name.startswith((".", "__"))]
-        if len(inner) == 1 and inner[0].is_dir() and not is_one_submission(root):
+        if len(inner) == 1 and inner[0].is_dir() and not is_one_submission(root, kind):
             root = inner[0]  # the one folder a zip of a folder holds
-        if is_one_submission(root):
+        if is_one_submission(root, kind):
             found.append((path.stem, path.name, root))
         else:
             _class_entries(root, kind, found, skipped)
         for n in notes:
             skipped.append(NotGraded(f"{path.name}: {n.split(':')[0]}", n.split(": ", 1)[-1]))
         return
-    if not _has_code(dest):
-        skipped.append(NotGraded(path.name, "a .zip with no .py or .m file in it"))
+    if not _has_code(dest, kind):
+        what = "answers.toml" if kind == "answers" else ".py or .m file"
+        skipped.append(NotGraded(path.name, f"a .zip with no {what} in it"))
         return
     found.append((path.stem, path.name, dest))
