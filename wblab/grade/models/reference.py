@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wblab.dynamics import state_derivative
+from wblab.dynamics import kinetic_energy, state_derivative, total_energy
 from wblab.params import Params
 from wblab.plant import clip_pwm
 from wblab.viz.whirlybird import rotation
@@ -50,3 +50,28 @@ def f_full(state, pwm, p: Params) -> np.ndarray:
     then F = k_m u per motor (eq. 3.4)."""
     u_l, u_r = (clip_pwm(float(u)) for u in pwm)
     return np.array(state_derivative(p, tuple(map(float, state)), p.km * u_l, p.km * u_r, "full"))
+
+
+def energy(model: str, p: Params, x) -> float:
+    """The energy each model conserves with zero input: K + P of the full model (guide eqs.
+    3.1–3.2, :func:`wblab.dynamics.total_energy`); for Lab 2's simplified model, which has no
+    gravity and θ̈ = 0, the kinetic energy of its two equations, ½J_xφ̇² + ½(m1ℓ1² + m2ℓ2² +
+    J_y s²φ + J_z c²φ)ψ̇² (its time derivative under eqs. 2.7–2.8 with F = τ = 0 is zero; the
+    test checks that symbolically)."""
+    x = tuple(map(float, x))
+    if model == "full":
+        return total_energy(p, x)
+    s, c = np.sin(x[0]), np.cos(x[0])
+    inertia = p.m1 * p.l1**2 + p.m2 * p.l2**2 + p.Jy * s * s + p.Jz * c * c
+    return float(0.5 * p.Jx * x[3] ** 2 + 0.5 * inertia * x[5] ** 2)
+
+
+def energy_scale(model: str, p: Params, x) -> float:
+    """What an energy drift is relative to: the flight's kinetic energy at the start, plus, for the
+    full model, the amplitude |m1ℓ1 − m2ℓ2|g of its potential (P swings by that much over the
+    flight's pitch). Never below 1e-9 J: a drift from rest is then huge, as it should be."""
+    x = tuple(map(float, x))
+    k = kinetic_energy(p, x) if model == "full" else energy("simplified", p, x)
+    if model == "full":
+        k += abs(p.m1 * p.l1 - p.m2 * p.l2) * p.g
+    return max(k, 1e-9)

@@ -1,0 +1,239 @@
+"""Grading one labs 1–4 submission: the student's ``kinematics.py`` or ``dynamics.py`` is called
+in its sandbox at every sampled input of each scenario (one round trip per scenario and function,
+whatever the number of samples), or their ``answers.toml`` is read as data; then every check is
+scored here, in the trusted process, against the reference.
+
+Only numbers come back from the sandbox; what they mean (finite or not, right or wrong, which
+mistake they look like) is decided here.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from wblab.grade.checks import apply_requirements, unscored
+from wblab.grade.models import measure
+from wblab.grade.models import reference as ref
+from wblab.grade.models.schema import MODEL_METRICS, AnswerSet, SampleSet
+from wblab.grade.results import CheckResult, StudentResult
+from wblab.grade.verdicts import failure_verdict, record_usage, refusal
+
+# Which of the sandbox's calling conventions a metric calls.
+_CONVENTION = {"rotate": "rotate", "key_points": "key_points"}
+_OUTPUT_NAMES = {"rotate": "rotate()", "key_points": "key_points()", "f_simplified": "f()", "f_full": "f()"}
+
+
+def convention_of(rubric, metric: str) -> str:
+    """The sandbox convention a metric of ``rubric`` calls (``f_full`` or ``f_simplified`` for f)."""
+    conv = MODEL_METRICS[metric][2]
+    return f"f_{rubric.model}" if conv == "f" else _CONVENTION[conv]
+
+
+class _Ended(Exception):
+    """A scenario cannot be scored: ``kind`` is the verdict kind, ``message`` why."""
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__(message)
+        self.kind, self.message = kind, message
+
+
+def _values(session, convention: str, rows: np.ndarray, what: str) -> np.ndarray:
+    """The student's answers for every row (one round trip), or _Ended with the verdict."""
+    result = session.call(convention, rows.tolist(), what=what)
+    if result.failure is not None:
+        raise _Ended(result.failure.kind, result.failure.message)
+    values = np.array(result.values, dtype=float)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row, col = (int(v) for v in np.argwhere(bad)[0])
+        raise _Ended("bad_output", f"{_OUTPUT_NAMES[convention]} returned a non-finite value "
+                                   f"({values[row, col]}) in output {col + 1} of call {row + 1} of {what}")
+    return values
+
+
+def _energy_drift(session, rubric, scen: SampleSet, what: str) -> measure.Measured:
+    """Fly every sampled state of ``scen`` with zero input by classical RK4 on the student's own
+    f (all flights in one round trip per RK4 stage) and return the largest relative change of
+    the energy the model must conserve (:func:`reference.energy`)."""
+    p, model = rubric.controller_params, rubric.model
+    x = scen.rows[:, :6].copy()
+    zeros = np.zeros((len(x), 2))
+    e0 = np.array([ref.energy(model, p, s) for s in x])
+    scale = np.array([ref.energy_scale(model, p, s) for s in x])
+    conv, h = f"f_{model}", scen.ts
+    steps = int(round(scen.duration / h))
+    worst = np.zeros(len(x))
+
+    def f(state):
+        return _values(session, conv, np.hstack([state, zeros]), what)
+
+    for _ in range(steps):
+        k1 = f(x)
+        k2 = f(x + 0.5 * h * k1)
+        k3 = f(x + 0.5 * h * k2)
+        k4 = f(x + h * k3)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(x)):
+            return measure.Measured(None, why="your model's flight diverged (its state became non-finite)")
+        e = np.array([ref.energy(model, p, s) for s in x])
+        worst = np.maximum(worst, np.abs(e - e0) / scale)
+    i = int(np.argmax(worst))
+    return measure.Measured(float(worst[i]), i)
+
+
+def _diagnoses(rubric, scen: SampleSet, convention: str, student: np.ndarray) -> dict[str, list[str]]:
+    """The mistakes the student's answers look like, by the equation they are in."""
+    from wblab.grade.models import diagnose
+
+    n = len(scen.rows)
+    p = rubric.controller_params
+    if convention == "rotate":
+        found = diagnose.diagnose_rotation(scen.rows[:, :3], scen.points, student.reshape(n, 3, -1))
+    elif convention == "key_points":
+        s = student.reshape(n, len(ref.KEY_POINTS), 3)
+        found = diagnose.diagnose_key_points(scen.rows[:, :3],
+                                             {k: s[:, i, :] for i, k in enumerate(ref.KEY_POINTS)}, p)
+    else:
+        found = diagnose.diagnose_dynamics(rubric.model, p, scen.rows[:, :6], scen.rows[:, 6:8], student)
+    out: dict[str, list[str]] = {}
+    for d in found:
+        out.setdefault(d.equation, []).append(d.message)
+    return out
+
+
+def _for_check(metric: str, by_equation: dict[str, list[str]]) -> list[str]:
+    """The diagnoses that bear on one check: its own equation's, all three accelerations' for
+    ``accelerations``, every one for ``energy`` (any wrong term can break conservation)."""
+    if metric == "energy":
+        return [m for ms in by_equation.values() for m in ms]
+    names = {"accelerations": ("roll", "pitch", "yaw"), "rotation": ("rotation",),
+             "key_points": ("key_points", "rotation")}.get(metric, (metric,))
+    return [m for n in names for m in by_equation.get(n, [])]
+
+
+def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResult]:
+    """Every check of one sampled scenario, in rubric order (raises _Ended)."""
+    kind = rubric.kind
+    results: dict[str, CheckResult] = {}
+    sampled = [c for c in checks if c.metric != "energy"]
+    # The energy check's message names the model's mistakes too: those come from one batch at
+    # the scenario's own samples.
+    conventions = list(dict.fromkeys(convention_of(rubric, c.metric) for c in checks))
+    n = len(scen.rows)
+    for conv in conventions:
+        label = "poses" if conv in ("rotate", "key_points") else "states"
+        what = f"{n} {label} of '{scen.name}'"
+        student = _values(session, conv, measure.call_rows(scen, conv), what)
+        reference = measure.reference_values(kind, rubric.model, rubric.controller_params, scen, conv)
+        mine = [c for c in checks if convention_of(rubric, c.metric) == conv]
+        measured = {c.name: measure.sampled_error(c, scen, student, reference)
+                    for c in mine if c.metric != "energy"}
+        if any(c.metric == "energy" for c in mine):
+            flights = f"{n} flights of '{scen.name}' with zero input"
+            for c in mine:
+                if c.metric == "energy":
+                    measured[c.name] = _energy_drift(session, rubric, scen, flights)
+        failing = [c for c in mine if measured[c.name].value is None or measured[c.name].value > c.bound]
+        by_equation = _diagnoses(rubric, scen, conv, student) if failing else {}
+        for c in mine:
+            m = measured[c.name]
+            at = ""
+            if m.row is not None:
+                at = measure.where(scen, m.row, kind, rubric.model, states_only=c.metric == "energy")
+                at = f"the flight from {at}" if c.metric == "energy" else at
+            results[c.name] = measure.score(c, m, at=at, calls=n if c in sampled else 0,
+                                            diagnoses=_for_check(c.metric, by_equation))
+    return [results[c.name] for c in checks]
+
+
+def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, str, str]]]:
+    """Lab 4: the answers file read as data (bounded, no link followed) and every key scored."""
+    from wblab.grade.models import answers
+
+    scen: AnswerSet = rubric.scenarios[0]
+    raw, problem = answers.read_submission(sub.path, sub.entry)
+    if problem is not None:
+        return [unscored(c, problem) for c in rubric.checks], [(scen.name, problem, "syntax_error")]
+    given = answers.read_answers(raw, sub.entry or sub.path.name)
+    if given.problem:
+        return ([unscored(c, given.problem) for c in rubric.checks],
+                [(scen.name, given.problem, "syntax_error")])
+    expected = answers.reference_answers(rubric.controller_params, scen.theta_e)
+    results = [answers.score_check(c, given, expected) for c in rubric.checks]
+    return apply_requirements(rubric.checks, results), []
+
+
+def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
+                           ) -> tuple[StudentResult, dict]:
+    """Call the student's functions at every scenario's samples and score every check (or read
+    and score their answers). Returns the result and no trajectories (nothing is flown)."""
+    from wblab.grade.sandbox.limits import from_rubric
+
+    t0 = time.monotonic()
+    refused = refusal(sub, rubric)
+    if refused is not None:
+        return refused, {}
+    info: dict = {}
+    if rubric.kind == "answers":
+        checks, failed = _answers_results(sub, rubric)
+        info["isolation"] = "none (a data file: read, never run)"
+    else:
+        checks, failed = _function_results(sub, rubric, isolation,
+                                           limits if limits is not None else from_rubric(rubric.limits), info)
+    verdict, message = failure_verdict(failed, "every function answered every call"
+                                       if rubric.kind != "answers" else "every answer was read")
+    if sub.note:
+        message += f" (note: {sub.note})"
+    result = StudentResult(
+        id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
+        verdict=verdict, message=message, checks=checks, kind=sub.kind,
+        isolation=info.get("isolation", ""), execution_time=round(time.monotonic() - t0, 3),
+        stdout=info.get("stdout", ""), stderr=info.get("stderr", ""), submission_hash=sub.hash,
+        infrastructure_error=verdict == "infrastructure",
+        cpu_seconds=round(info.get("cpu_seconds", 0.0), 3), machine_busy=bool(info.get("machine_busy")))
+    return result, {}
+
+
+def _function_results(sub, rubric, isolation: str, limits, info: dict
+                      ) -> tuple[list[CheckResult], list[tuple[str, str, str]]]:
+    """The checks of a kinematics or dynamics rubric, from one sandboxed session."""
+    from wblab.grade.sandbox import FunctionSession
+    from wblab.grade.sandbox.preflight import isolation_label
+    from wblab.grade.sandbox.verdict import SubmissionFailed
+
+    conventions = tuple(dict.fromkeys(convention_of(rubric, c.metric) for c in rubric.checks))
+    by_scenario: dict[str, list[CheckResult]] = {}
+    failed: list[tuple[str, str, str]] = []
+    try:
+        with FunctionSession(sub.path, conventions=conventions, params=rubric.controller_params.values(),
+                             limits=limits, isolation=isolation, entry=sub.entry) as session:
+            info["isolation"] = isolation_label(session.isolation)
+            try:
+                session.start()
+                for scen in rubric.scenarios:
+                    mine = [c for c in rubric.checks if c.scenario == scen.name]
+                    if not mine:
+                        continue
+                    try:
+                        by_scenario[scen.name] = apply_requirements(
+                            mine, _score_scenario(session, rubric, scen, mine))
+                    except _Ended as exc:
+                        by_scenario[scen.name] = [unscored(c, exc.message) for c in mine]
+                        failed.append((scen.name, exc.message, exc.kind))
+            except SubmissionFailed as exc:
+                for scen in rubric.scenarios:
+                    if scen.name not in by_scenario:
+                        by_scenario[scen.name] = [unscored(c, exc.verdict.message)
+                                                  for c in rubric.checks if c.scenario == scen.name]
+                        failed.append((scen.name, exc.verdict.message, exc.verdict.kind))
+            finally:
+                record_usage(info, session)
+    except SubmissionFailed as exc:  # refused before it ran (unreadable or oversized submission)
+        failed = [(s.name, exc.verdict.message, exc.verdict.kind) for s in rubric.scenarios]
+        by_scenario = {s.name: [unscored(c, exc.verdict.message) for c in rubric.checks
+                                if c.scenario == s.name] for s in rubric.scenarios}
+    order = {(c.scenario, c.name): i for i, c in enumerate(rubric.checks)}
+    checks = sorted((r for rs in by_scenario.values() for r in rs), key=lambda r: order[(r.scenario, r.name)])
+    return checks, failed
