@@ -7,6 +7,9 @@ Each lab folder has a ``lab.toml``::
     rubric = "../../rubrics/lab6.toml"     # relative to this file
     solution = "controller.py"             # the instructor's solution, graded like a student's
     page = "../lab6.md"
+    [[graded]]                             # more rubric/solution pairs (Lab 3: its dynamics.py too)
+    rubric = "../../rubrics/lab3-dynamics.toml"
+    solution = "dynamics.py"
     [numbers]                              # what the page quotes; recomputed by QUANTITIES
     F_e = 5.223                            # a bare number: within 0.05 % (4 significant digits)
     "slc.kp_theta" = { value = 10.88, tol = 0.005 }
@@ -106,16 +109,12 @@ def check_rubrics(folder: Path, report: CheckReport) -> None:
 
 
 def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> None:
-    from wblab.grade.engine import grade_submission
-    from wblab.grade.rubric import load_rubric
-    from wblab.grade.submissions import discover
-
     try:
         meta = read_toml(lab_file, "lab file")
     except WblabError as exc:
         report.problems.append(str(exc))
         return
-    unknown = sorted(set(meta) - {"lab", "rubric", "solution", "page", "numbers"})
+    unknown = sorted(set(meta) - {"lab", "rubric", "solution", "page", "numbers", "graded"})
     if unknown:
         report.problems.append(f"{lab_file}: unknown key '{unknown[0]}'")
         return
@@ -146,25 +145,46 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> N
         line = f"{lab_file}: {name} = {value:g} (wblab computes {got:.6g})"
         (report.passed if math.isclose(got, value, abs_tol=tol) else report.problems).append(
             line if math.isclose(got, value, abs_tol=tol) else line + f", off by more than {tol:g}")
-    if "rubric" in meta or "solution" in meta:
-        if not ("rubric" in meta and "solution" in meta):
-            report.problems.append(f"{lab_file}: give both 'rubric' and 'solution', or neither")
-            return
-        try:
-            rubric = load_rubric(Path(os.path.normpath(base / meta["rubric"])))
-            (sub,) = discover([base / meta["solution"]])
-        except (WblabError, ValueError) as exc:
-            report.problems.append(f"{lab_file}: {exc}")
-            return
-        result, _ = grade_submission(sub, rubric, isolation=isolation)
-        line = f"{lab_file}: reference solution scores {result.score:g}/{result.max_score:g} on {rubric.path}"
-        if result.verdict == "ok" and result.score >= result.max_score - 1e-9:
-            report.passed.append(line)
-        else:
-            failed = "; ".join(f"{c.name}: {c.message}" for c in result.checks if not c.passed)
-            report.problems.append(f"{line} ({result.verdict}: {failed or result.message})")
+    pairs = [{k: meta[k] for k in ("rubric", "solution") if k in meta}] if (
+        "rubric" in meta or "solution" in meta) else []
+    graded = meta.get("graded", [])
+    if not isinstance(graded, list) or not all(isinstance(g, dict) for g in graded):
+        report.problems.append(f"{lab_file}: graded: expected [[graded]] tables (rubric, solution)")
+        return
+    for pair in pairs + graded:
+        _check_solution(lab_file, pair, report, isolation)
     if page and not (base / page).is_file():
         report.problems.append(f"{lab_file}: page {page} not found")
+
+
+def _check_solution(lab_file: Path, pair: dict, report: CheckReport, isolation: str) -> None:
+    """The reference solution ``pair["solution"]`` scores full marks on ``pair["rubric"]``."""
+    from wblab.grade.engine import grade_submission
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    extra = sorted(set(pair) - {"rubric", "solution"})
+    if extra:
+        report.problems.append(f"{lab_file}: graded: unknown key '{extra[0]}' (expected rubric, solution)")
+        return
+    if not ("rubric" in pair and "solution" in pair):
+        report.problems.append(f"{lab_file}: give both 'rubric' and 'solution', or neither")
+        return
+    base = lab_file.parent
+    try:
+        rubric = load_rubric(Path(os.path.normpath(base / pair["rubric"])))
+        (sub,) = discover([base / pair["solution"]], rubric.submission_kind)
+    except (WblabError, ValueError) as exc:
+        report.problems.append(f"{lab_file}: {exc}")
+        return
+    result, _ = grade_submission(sub, rubric, isolation=isolation)
+    line = (f"{lab_file}: reference solution scores {result.score:g}/{result.max_score:g} on "
+            f"{rubric.path} ({pair['solution']})")
+    if result.verdict == "ok" and result.score >= result.max_score - 1e-9:
+        report.passed.append(line)
+    else:
+        failed = "; ".join(f"{c.name}: {c.message}" for c in result.checks if not c.passed)
+        report.problems.append(f"{line} ({result.verdict}: {failed or result.message})")
 
 
 def check_course(labs: Path | None, rubrics: Path | None, isolation: str = "auto") -> CheckReport:
