@@ -93,17 +93,27 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
 
 def credit(check: Check, measured: float) -> tuple[bool, float]:
     """Pass/fail and the fraction of the points earned, with linear partial credit if asked."""
-    b = check.bound
     if check.metric == "pwm_limits":
         return measured <= 1e-9, 1.0 if measured <= 1e-9 else 0.0
-    ok = measured <= b + 1e-12 if check.comparison == "max" else measured >= b - 1e-12
+    return linear_credit(check.comparison, check.bound, check.partial, measured)
+
+
+def linear_credit(comparison: str, bound: float, partial: float | None,
+                  measured: float) -> tuple[bool, float]:
+    """Pass/fail of ``measured`` against ``bound`` (``comparison`` "max": at most, "min": at
+    least) and the fraction of the points earned: 1 within the bound, then, if ``partial`` is
+    given, falling linearly to 0 at ``partial`` times |bound| past it (a rubric's ``partial``);
+    without ``partial``, 0. Every graded number (a controller's metric, a Lab 4 answer) earns its
+    credit by this one rule."""
+    b = bound
+    ok = measured <= b + 1e-12 if comparison == "max" else measured >= b - 1e-12
     if ok:
         return True, 1.0
-    if check.partial is None:
+    if partial is None:
         return False, 0.0
     scale = abs(b) if b else 1.0
-    miss = (measured - b) / scale if check.comparison == "max" else (b - measured) / scale
-    return False, max(0.0, 1.0 - miss / check.partial)
+    miss = (measured - b) / scale if comparison == "max" else (b - measured) / scale
+    return False, max(0.0, 1.0 - miss / partial)
 
 
 def _fmt(v: float, unit: str) -> str:
