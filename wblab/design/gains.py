@@ -10,6 +10,7 @@ from typing import Any
 
 from wblab.errors import WblabError
 from wblab.params import read_toml
+from wblab.toml_text import toml_value
 
 GAIN_DOCS = {
     "kp_theta": "pitch proportional gain (N/rad)",
@@ -84,27 +85,15 @@ def load_gains(path: Path | str) -> tuple[Gains, dict[str, Any]]:
     return gains_from_mapping(data["gains"], str(path)), dict(data.get("design", {}))
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(float(v))
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
 def write_gains(path: Path | str, gains: Gains, design: dict[str, Any]) -> None:
     """Write the gains and the design inputs (a flat ``[design]`` table) as TOML."""
     from wblab import __version__
 
     lines = [f"# written by wblab {__version__}", "[wblab]", f'version = "{__version__}"', "",
              "[design]"]
-    lines += [f"{k} = {_toml_value(v)}" for k, v in design.items() if v is not None]
+    lines += [f"{k} = {toml_value(v)}" for k, v in design.items() if v is not None]
     lines += ["", "[gains]"]
-    lines += [f"{k} = {_toml_value(v)}  # {GAIN_DOCS[k]}" for k, v in gains.as_dict().items()]
+    lines += [f"{k} = {toml_value(v)}  # {GAIN_DOCS[k]}" for k, v in gains.as_dict().items()]
     try:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text("\n".join(lines) + "\n")
