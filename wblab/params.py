@@ -192,6 +192,49 @@ def _validate(p: Params, where: str) -> None:
         )
 
 
+def km_from_balance(p: Params, u_l: float, u_r: float, where: str = "balance PWM") -> float:
+    """k_m from the balance test of guide §3.3: with equal PWM raised until the whirlybird holds
+    level, the moments balance, ℓ1F = (m1ℓ1 − m2ℓ2)g, and F = f_l + f_r = k_m(u_l + u_r), so
+    k_m = (m1ℓ1 − m2ℓ2)g / (ℓ1(u_l + u_r)). ``p`` gives the masses and lengths (its own k_m is not
+    used); a PWM outside [0, 100], or a pair that sums to 0, is an error naming ``where``."""
+    for name, u in (("u_l", u_l), ("u_r", u_r)):
+        if isinstance(u, bool) or not isinstance(u, (int, float)) or not math.isfinite(u):
+            raise WblabError(f"{where}: {name} must be a finite number of PWM, got {u!r}")
+        if not 0.0 <= u <= PWM_MAX:
+            raise WblabError(f"{where}: {name} = {u:g} is outside the PWM range [0, {PWM_MAX:g}]")
+    if not u_l + u_r > 0:
+        raise WblabError(f"{where}: u_l + u_r must be positive (no thrust balances nothing), "
+                         f"got {u_l:g} + {u_r:g}")
+    return (p.m1 * p.l1 - p.m2 * p.l2) * p.g / (p.l1 * (u_l + u_r))
+
+
+def params_toml(p: Params, header: tuple[str, ...] = (), notes: Mapping[str, str] | None = None) -> str:
+    """``p`` as a parameter file that :func:`load_params` reads back to ``p``: its name, every
+    Appendix A value (SI units, each with its unit in a comment, and ``notes[key]`` after it) and
+    its stops in degrees (12 digits: a stop that came from degrees, as every file's does, reads
+    back exactly). ``header`` lines go first, as comments."""
+    from wblab.toml_text import toml_string, toml_value
+
+    notes = notes or {}
+    lines = [f"# {one_line(h)}" for h in header]
+    lines += ["# A wblab parameter file (--params FILE): SI units, stops in degrees.",
+              f"name = {toml_string(p.name)}"]
+    for key, value in p.values().items():
+        note = f"; {one_line(notes[key])}" if key in notes else ""
+        lines.append(f"{key} = {toml_value(value)}  # {UNITS[key]}{note}")
+    stops = [(axis, s) for axis in STOP_AXES if (s := getattr(p, f"stop_{axis}")) is not None]
+    if stops:
+        lines += ["", "[stops]  # mechanical stops, degrees"]
+        lines += [f"{axis} = {toml_value([float(f'{math.degrees(v):.12g}') for v in s])}"
+                  for axis, s in stops]
+    return "\n".join(lines) + "\n"
+
+
+def one_line(text: str) -> str:
+    """``text`` with its line breaks turned to spaces (a TOML comment ends at the line's end)."""
+    return " ".join(str(text).splitlines())
+
+
 def with_machine_stops(p: Params) -> Params:
     """``p`` with :data:`MACHINE_STOPS_DEG` on every axis it leaves free (its own stops stay)."""
     fill = {f"stop_{axis}": (math.radians(lo), math.radians(hi))

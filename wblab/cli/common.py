@@ -91,6 +91,28 @@ def positive(value: float, flag: str) -> float:
     return value
 
 
+def write_new_file(path, text: str, force: bool, what: str) -> str | None:
+    """Write ``text`` to ``path`` (``-``: to stdout) and return the path written (None for
+    stdout). An existing file is kept unless ``force``: a one-line error naming it and --force."""
+    from pathlib import Path
+
+    if str(path) == "-":
+        sys.stdout.write(text)
+        return None
+    p = Path(path)
+    try:
+        # "x" refuses an existing file in the same call that creates it (no check-then-write race)
+        with p.open("w" if force else "x", encoding="utf-8") as fh:
+            fh.write(text)
+    except FileExistsError:
+        raise WblabError(f"{p}: already exists; --force overwrites it, -o writes elsewhere") from None
+    except IsADirectoryError:
+        raise WblabError(f"{p}: is a directory; expected a {what} to write") from None
+    except OSError as exc:
+        raise WblabError(f"{p}: cannot write the {what} ({exc.strerror or exc})") from None
+    return str(p)
+
+
 def print_json(obj: Any) -> None:
     """One JSON object on stdout (numpy values turned into plain numbers)."""
 
