@@ -5,8 +5,8 @@ from __future__ import annotations
 import typer
 
 from wblab import __version__
-from wblab.cli import (animate_cmd, autograder_cmd, check_cmd, design_cmd, export_cmd, grade_cmd,
-                       linearize_cmd, params_cmd, rubrics_cmd, simulate_cmd)
+from wblab.cli import (animate_cmd, answers_cmd, autograder_cmd, check_cmd, design_cmd, export_cmd,
+                       grade_cmd, linearize_cmd, params_cmd, rubrics_cmd, simulate_cmd)
 from wblab.cli.common import STATE
 
 app = typer.Typer(
@@ -35,8 +35,8 @@ def _root(
 
 
 # The order of `wblab --help`: the labs' order, then grading.
-for module in (animate_cmd, params_cmd, simulate_cmd, linearize_cmd, design_cmd, export_cmd, grade_cmd,
-               rubrics_cmd, autograder_cmd, check_cmd):
+for module in (animate_cmd, params_cmd, simulate_cmd, linearize_cmd, answers_cmd, design_cmd, export_cmd,
+               grade_cmd, rubrics_cmd, autograder_cmd, check_cmd):
     module.register(app)
 
 

@@ -113,6 +113,14 @@ def write_new_file(path, text: str, force: bool, what: str) -> str | None:
     return str(p)
 
 
+def equilibrium_pitch(value: float, flag: str = "--theta-e") -> float:
+    """An equilibrium pitch in degrees, in (−90, 90) (cos θ = 0 at ±90°: no equilibrium force),
+    or a one-line error naming ``flag``."""
+    if not math.isfinite(value) or abs(value) >= 90:
+        raise WblabError(f"{flag}: expected a pitch in (−90, 90) degrees, got {value:g}")
+    return value
+
+
 def print_json(obj: Any) -> None:
     """One JSON object on stdout (numpy values turned into plain numbers)."""
 

@@ -8,7 +8,7 @@ from typing import Optional
 
 import typer
 
-from wblab.cli.common import console, friendly, print_json
+from wblab.cli.common import console, equilibrium_pitch, friendly, print_json
 from wblab.cli.params_cmd import PARAMS_HELP
 
 
@@ -28,11 +28,9 @@ def linearize(
     the full model's Jacobian at the same equilibrium (state φ, θ, ψ, φ̇, θ̇, ψ̇; inputs F, τ)."""
     from wblab.design_models import linearize as lin_fn
     from wblab.design_models import transfer_functions
-    from wblab.errors import WblabError
     from wblab.params import load_params
 
-    if not math.isfinite(theta_e) or abs(theta_e) >= 90:
-        raise WblabError(f"--theta-e: expected a pitch in (−90, 90) degrees, got {theta_e:g}")
+    equilibrium_pitch(theta_e)
     p = load_params(params_file)
     lin = lin_fn(p, math.radians(theta_e))
     tfs = transfer_functions(lin)
