@@ -100,14 +100,14 @@ def write_new_file(path, text: str, force: bool, what: str) -> str | None:
         sys.stdout.write(text)
         return None
     p = Path(path)
+    if p.is_dir():
+        raise WblabError(f"{p}: is a directory; expected a {what} to write")
     try:
         # "x" refuses an existing file in the same call that creates it (no check-then-write race)
         with p.open("w" if force else "x", encoding="utf-8") as fh:
             fh.write(text)
     except FileExistsError:
         raise WblabError(f"{p}: already exists; --force overwrites it, -o writes elsewhere") from None
-    except IsADirectoryError:
-        raise WblabError(f"{p}: is a directory; expected a {what} to write") from None
     except OSError as exc:
         raise WblabError(f"{p}: cannot write the {what} ({exc.strerror or exc})") from None
     return str(p)
