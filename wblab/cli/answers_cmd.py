@@ -82,7 +82,8 @@ def check(
         answered = "yes" if status != UNANSWERED else "no"
         shape = {ANSWERED: "yes", UNANSWERED: "—"}.get(status, "no")
         fix = answers.problems.get(name, "fill it in" if status == UNANSWERED else "")
-        fix = fix.removeprefix(f"{name}: ")  # the row already names the key
+        # the row already names the key and the form expected
+        fix = fix.removeprefix(f"{name}: ").removeprefix(f"expected {key.form()}, ")
         t.add_row(name, key.form(), f"[{style.get(status, 'red')}]{answered}[/]",
                   f"[{style.get(status, 'red')}]{shape}[/]", escape(for_terminal(fix)))
     c = console()
