@@ -192,6 +192,8 @@ def test_a_file_that_is_not_utf8_or_not_toml_is_one_problem_with_line_and_column
     a = read_answers(b"F_e = 5.2\nb_phi = \xff\n", "hw/answers.toml")
     assert a.file_problem == ("hw/answers.toml: not UTF-8 text (byte 0xff at line 2, column 9); "
                               "save it as UTF-8")
+    # columns count characters, as TOML's messages do: θ is two bytes but one column
+    assert "at line 1, column 6)" in read_answers("# θ_e".encode() + b"\xff", "x").file_problem
     b = read_answers(b"F_e = 5.2\nb_phi = = 3\n", "hw/answers.toml")
     assert b.file_problem.startswith("hw/answers.toml: not valid TOML (") and "line 2, column" in b.file_problem
     for bad in (a, b):

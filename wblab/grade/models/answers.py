@@ -167,7 +167,8 @@ def read_answers(raw: bytes, where: str) -> Answers:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
+        # in characters, as TOML's own messages count: the line up to the bad byte is valid UTF-8
+        column = len(raw[raw.rfind(b"\n", 0, exc.start) + 1:exc.start].decode("utf-8")) + 1
         return Answers(where, file_problem=f"{where}: not UTF-8 text (byte 0x{raw[exc.start]:02x} "
                                            f"at line {line}, column {column}); save it as UTF-8")
     try:
