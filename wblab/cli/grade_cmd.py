@@ -34,8 +34,10 @@ def grade(
     prairielearn_root: Path = typer.Option(Path("/grade"), "--prairielearn-root", help="Root of PrairieLearn's /grade layout (for testing)."),
     assignment: str = typer.Option("", "--assignment", help="Assignment title for the Canvas CSV (default: the rubric name)."),
     roster: Optional[Path] = typer.Option(None, "--roster", help="CSV mapping ids to Canvas ID, SIS login and name for the Canvas CSV (Canvas's gradebook export works)."),
+    params_file: Optional[Path] = typer.Option(None, "--params", help="A parameter file (e.g. from `wblab params --km-from-pwm`) for Appendix A: what the scenarios fly and the students' code is told, unless the rubric names files of its own."),
 ) -> None:
-    """Grade controllers (controller.py or .m) against a rubric; print the class table."""
+    """Grade a class against a rubric (controllers, or labs 1–4's kinematics.py, dynamics.py and
+    answers.toml); print the class table."""
     from wblab.errors import WblabError
     from wblab.grade.classroom import grade_class
     from wblab.grade.rubric import load_rubric
@@ -54,8 +56,10 @@ def grade(
                          "runs the weaker fallback")
     from wblab.rubrics import resolve
 
+    from wblab.params import load_params
+
     rubric = resolve(rubric)
-    rub = load_rubric(rubric)
+    rub = load_rubric(rubric, params=load_params(params_file) if params_file is not None else None)
     if resume and report_dir is not None:
         raise WblabError("--resume and --report-dir: the per-student pictures need every flight, "
                          "so nothing could be skipped; run --report-dir without --resume")
@@ -99,11 +103,11 @@ def grade(
         from wblab.grade.autograder.gradescope import submission_identity
 
         sid, meta = submission_identity(gradescope_root)
-        subs, not_graded = _gradescope_submission(Path(paths[0]), rub.kind, sid, meta), []
+        subs, not_graded = _gradescope_submission(Path(paths[0]), rub.submission_kind, sid, meta), []
     elif prairielearn:
-        subs, not_graded = _gradescope_submission(Path(paths[0]), rub.kind), []
+        subs, not_graded = _gradescope_submission(Path(paths[0]), rub.submission_kind), []
     else:
-        found = discover_class(paths, rub.kind)
+        found = discover_class(paths, rub.submission_kind)
         subs, not_graded = found.submissions, found.not_graded
     if "gradescope" in formats and len(subs) != 1:
         raise WblabError(f"--format gradescope writes one submission's results.json; "

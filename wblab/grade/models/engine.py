@@ -148,21 +148,40 @@ def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResul
     return [results[c.name] for c in checks]
 
 
-def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, str, str]]]:
-    """Lab 4: the answers file read as data (bounded, no link followed) and every key scored."""
+def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, str, str]], str | None]:
+    """Lab 4: the answers file read as data (bounded, no link followed) and every key scored
+    against :func:`answers.reference_answers` at the rubric's θ_e. Returns the checks, the
+    failures (a file that cannot be read or is not TOML) and a note (keys that were ignored)."""
+    import os
+
+    from wblab.grade.discovery.safe_io import Unreadable, read_regular
     from wblab.grade.models import answers
 
     scen: AnswerSet = rubric.scenarios[0]
-    raw, problem = answers.read_submission(sub.path, sub.entry)
-    if problem is not None:
-        return [unscored(c, problem) for c in rubric.checks], [(scen.name, problem, "syntax_error")]
-    given = answers.read_answers(raw, sub.entry or sub.path.name)
-    if given.problem:
-        return ([unscored(c, given.problem) for c in rubric.checks],
-                [(scen.name, given.problem, "syntax_error")])
+    path = sub.path / sub.entry if sub.entry else sub.path
+    try:
+        raw = read_regular(path, answers.MAX_BYTES, os.lstat(path))
+    except (OSError, Unreadable) as exc:
+        why = f"{path.name} {exc}" if isinstance(exc, Unreadable) else f"{path.name}: cannot be read"
+        return [unscored(c, why) for c in rubric.checks], [(scen.name, why, "import_error")], None
+    given = answers.read_answers(raw, path.name)
+    if given.file_problem:
+        return ([unscored(c, given.file_problem) for c in rubric.checks],
+                [(scen.name, given.file_problem, "syntax_error")], None)
     expected = answers.reference_answers(rubric.controller_params, scen.theta_e)
-    results = [answers.score_check(c, given, expected) for c in rubric.checks]
-    return apply_requirements(rubric.checks, results), []
+    results = []
+    for c in rubric.checks:
+        base = dict(name=c.name, scenario=c.scenario, max_score=c.points, bound=c.bound,
+                    visibility=c.visibility, metric=c.metric, signal=c.signal)
+        if c.key in given.problems:
+            results.append(CheckResult(score=0.0, passed=False, measured=None,
+                                       message=given.problems[c.key], **base))
+            continue
+        passed, frac, measured, message = answers.score_answer(
+            given.values.get(c.key), expected[c.key], c.bound, c.partial, key=c.key)
+        results.append(CheckResult(score=round(c.points * frac, 6), passed=passed, measured=measured,
+                                   message=message, **base))
+    return apply_requirements(rubric.checks, results), [], given.note
 
 
 def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
@@ -176,16 +195,18 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
     if refused is not None:
         return refused, {}
     info: dict = {}
+    notes = [sub.note] if sub.note else []
     if rubric.kind == "answers":
-        checks, failed = _answers_results(sub, rubric)
+        checks, failed, note = _answers_results(sub, rubric)
+        notes += [note] if note else []
         info["isolation"] = "none (a data file: read, never run)"
     else:
         checks, failed = _function_results(sub, rubric, isolation,
                                            limits if limits is not None else from_rubric(rubric.limits), info)
     verdict, message = failure_verdict(failed, "every function answered every call"
                                        if rubric.kind != "answers" else "every answer was read")
-    if sub.note:
-        message += f" (note: {sub.note})"
+    if notes:
+        message += f" (note: {'; '.join(notes)})"
     result = StudentResult(
         id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
         verdict=verdict, message=message, checks=checks, kind=sub.kind,
