@@ -52,7 +52,8 @@ def _hidden(name: str) -> bool:
 
 
 def is_one_submission(folder: Path, kind: str = "any") -> bool:
-    """A folder is one submission if it holds ``controller.py`` at its top level, or if it has
+    """A folder is one submission if it holds ``controller.py`` (or ``kinematics.py``,
+    ``dynamics.py``, ``answers.toml``: a student's folder keeps several labs) at its top level, or if it has
     no subfolder and exactly one controller at its top level (a .py defining class Controller,
     or a .m). Otherwise it is a class (whose entries may be single files such as ``zoe.py``).
     For a labs 1–4 rubric read ``kinematics.py`` / ``dynamics.py`` / ``answers.toml`` and the
@@ -81,7 +82,7 @@ def is_one_submission(folder: Path, kind: str = "any") -> bool:
             folders += 1
         elif not stat.S_ISREG(st.st_mode):
             continue
-        elif e.name.lower() == named:
+        elif e.name.lower() in (named, *_NAMED_FILES):  # a student's folder, whatever the lab
             return True
         elif kind == "answers":
             continue
