@@ -30,9 +30,13 @@ class Plant:
         The full Euler–Lagrange model (eq. 3.3) or Lab 2's simplified one (θ̈ = 0).
     substeps : int
         RK4 steps per loop period; the PWM is held constant over all of them.
+    accelerations : optional ``accel(params, x, f_l, f_r) -> (φ̈, θ̈, ψ̈)`` to integrate instead of
+        the model's own (a student's dynamics.py, ``simulate --dynamics``), with the same RK4,
+        clipping and stops.
     """
 
-    def __init__(self, params: Params, model: str = "full", substeps: int = 1) -> None:
+    def __init__(self, params: Params, model: str = "full", substeps: int = 1,
+                 accelerations=None) -> None:
         if model not in MODELS:
             raise WblabError(f"--model: expected one of {', '.join(MODELS)}, got {model!r}")
         if int(substeps) != substeps or substeps < 1:
@@ -40,7 +44,7 @@ class Plant:
         self.params = params
         self.model = model
         self.substeps = int(substeps)
-        self._accel = fused_full(params) if model == "full" else MODELS[model]
+        self._accel = accelerations or (fused_full(params) if model == "full" else MODELS[model])
         self._stops = [
             (i, lim)
             for i, lim in enumerate((params.stop_phi, params.stop_theta, params.stop_psi))

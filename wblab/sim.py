@@ -83,6 +83,7 @@ def simulate(
     noise: SensorSpec | None = None,
     name: str = "controller",
     seed: int = 0,
+    plant: Plant | None = None,
 ) -> Trajectory:
     """Fly ``controller`` on the plant for ``duration`` seconds at loop period ``ts``.
 
@@ -90,6 +91,7 @@ def simulate(
     one period (zero-order hold, as the hardware does) and clipped to [0, 100] by the plant.
     ``noise`` adds Gaussian encoder noise; a controller with ``needs_imu`` (a MathScript node)
     also gets the IMU through ``observe_imu`` before each ``update``. ``seed`` seeds both.
+    ``plant`` flies another plant of ``params`` (a student's own model) instead of the reference.
     """
     if not (duration > 0 and math.isfinite(duration)):
         raise WblabError(f"--duration: expected a positive number of seconds, got {duration!r}")
@@ -100,7 +102,7 @@ def simulate(
     if duration / ts > MAX_PERIODS:
         raise WblabError(f"--duration/--ts: {duration:g} s at {ts:g} s is {duration / ts:.3g} loop "
                          f"periods; at most {MAX_PERIODS:,} in one run")
-    plant = Plant(params, model=model, substeps=substeps)
+    plant = plant or Plant(params, model=model, substeps=substeps)
     theta_ref = theta_ref or constant(0.0)
     psi_ref = psi_ref or constant(0.0)
     x: State = tuple(float(v) for v in (x0 if x0 is not None else (0.0,) * 6))  # type: ignore

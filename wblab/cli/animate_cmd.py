@@ -52,6 +52,11 @@ def animate(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     interactive: bool = typer.Option(
         False, "--interactive", "-i", help="Fly it live with F and τ sliders (= `wblab fly`)."),
+    kinematics: Optional[Path] = typer.Option(
+        None, "--kinematics",
+        help="Your own kinematics.py (Lab 1): its key_points(phi, theta, psi, params), run in the "
+             "grader's sandbox, drawn in magenta over the drawing at every frame, and the largest "
+             "distance from the reference's printed. Needs --out."),
 ) -> None:
     from wblab.errors import WblabError
     from wblab.params import load_params
@@ -69,6 +74,9 @@ def animate(
     if trajectory and posed:
         raise WblabError(f"{posed[0]}: a pose cannot be combined with --trajectory (the run sets "
                          "the angles)")
+    if kinematics is not None and out is None:
+        raise WblabError("--kinematics draws your key points into a file: give --out (a .png for "
+                         "a pose, a .gif or .mp4 for a run)")
     p = load_params(params_file)
     if interactive:
         from wblab.viz.fly import fly as fly_window
@@ -76,7 +84,7 @@ def animate(
         fly_window(p)
         return
     if trajectory:
-        _run(p, trajectory, out, fps, speed)
+        _run(p, trajectory, out, fps, speed, kinematics)
         return
     rad = [math.radians(v or 0.0) for v in (phi, theta, psi)]
     if out is None:
@@ -86,11 +94,36 @@ def animate(
         return
     from wblab.viz.animate import render_pose
 
-    render_pose(out, p, *rad)
+    yours = _your_key_points(kinematics, p, [rad]) if kinematics is not None else None
+    render_pose(out, p, *rad, yours=None if yours is None else yours[0])
     typer.echo(f"wrote pose: {out}")
 
 
-def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> None:
+def _your_key_points(path: Path, p, poses):
+    """The student's key_points at every pose (one sandbox round trip), n×4×3, and a line on how
+    far they are from the reference's."""
+    import numpy as np
+
+    from wblab.grade.models import reference as ref
+    from wblab.grade.models.calls import CallFailed, StudentCodeError, open_student_file, values
+
+    poses = np.asarray(poses, dtype=float)
+    with open_student_file(path, "kinematics", ("key_points",), p, "--kinematics") as session:
+        try:
+            got = values(session, "key_points", poses, f"{len(poses)} poses").reshape(len(poses), 4, 3)
+        except CallFailed as exc:
+            raise StudentCodeError(f"--kinematics {path}: {exc.kind}: {exc.message}") from None
+    want = np.array([np.stack(list(ref.key_points(*pose, p).values())) for pose in poses])
+    d = np.linalg.norm(got - want, axis=2)
+    k, j = np.unravel_index(int(np.argmax(d)), d.shape)
+    typer.echo(f"your key_points ({path.name}): largest distance from the reference's "
+               f"{d[k, j] * 1000:.3g} mm ({ref.KEY_POINTS[j]}"
+               + (f", at φ, θ, ψ = {', '.join(f'{math.degrees(a):.1f}°' for a in poses[k])})" if len(poses) > 1 else ")"))
+    return got
+
+
+def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float,
+         kinematics: Optional[Path] = None) -> None:
     from wblab.trajectory import read_csv
 
     traj = read_csv(trajectory)
@@ -99,11 +132,12 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float) -> 
 
         play_trajectory(traj, p, fps, speed)
         return
-    n = write_animation(traj, out, p, fps, speed)
+    yours = _your_key_points(kinematics, p, traj.x[:, :3]) if kinematics is not None else None
+    n = write_animation(traj, out, p, fps, speed, yours)
     typer.echo(f"wrote animation: {out} ({n} frames at {fps:g} fps, {speed:g}× speed)")
 
 
-def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -> int:
+def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0, yours=None) -> int:
     """Write ``traj`` as a GIF/MP4 with a progress bar on stderr (also used by ``simulate
     --animate``); returns the number of frames. Prints nothing on stdout (``--json`` stays JSON)."""
     from rich.console import Console
@@ -121,7 +155,7 @@ def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0) -
         def progress(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
 
-        n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress)
+        n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress, yours=yours)
     return n
 
 

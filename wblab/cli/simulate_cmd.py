@@ -55,6 +55,11 @@ def simulate(
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of angles and PWM."),
     animate: Optional[Path] = typer.Option(None, "--animate", help="Also write the 3D animation (.gif or .mp4)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
+    dynamics: Optional[Path] = typer.Option(
+        None, "--dynamics",
+        help="Your own dynamics.py (Lab 3's f(state, pwm, params), or Lab 2's f(state, force, "
+             "torque, params) with --model simplified): fly it, in the grader's sandbox, beside "
+             "the reference plant under the same controller; prints and --plot shows the difference."),
     no_stops: bool = typer.Option(
         False, "--no-stops",
         help="Lift the mechanical stops. By default the plant has the machine's stops that every "
@@ -87,26 +92,67 @@ def simulate(
 
         warning_line(f"{controller} reads {', '.join(unset)} but no --gains or --gain set "
                      f"{'it' if len(unset) == 1 else 'them'}: 0 is used")
-    traj = run(
-        ctrl, p, duration=duration, ts=ts, x0=parse_x0(x0),
-        theta_ref=th_sig, psi_ref=psi_sig, model=model, substeps=substeps, name=name,
-        noise=spec, seed=seed,
-    )
+    flight = dict(duration=duration, ts=ts, x0=parse_x0(x0), theta_ref=th_sig, psi_ref=psi_sig,
+                  model=model, substeps=substeps, name=name, noise=spec, seed=seed)
+    traj = run(ctrl, p, **flight)
+    yours = None
+    if dynamics is not None:
+        from wblab.grade.models.calls import model_accelerations, open_student_file
+        from wblab.plant import Plant
+
+        with open_student_file(dynamics, f"dynamics:{model}", (f"f_{model}",), p, "--dynamics") as session:
+            plant = Plant(p, model, substeps, accelerations=model_accelerations(session, model, p, "--dynamics"))
+            again, _ = make_controller(controller, p_ctrl, ts, gains, derivative,
+                                       parse_gain_overrides(list(gain or [])))
+            yours = run(again, p, plant=plant, **flight)
     if out:
         traj.write_csv(out)
     if plot:
-        from wblab.viz.plots import plot_trajectory
+        from wblab.viz.plots import plot_comparison, plot_trajectory
 
-        plot_trajectory(traj, plot)
+        if yours is not None:
+            plot_comparison(traj, yours, plot, f"your model ({dynamics.name}) beside the reference")
+        else:
+            plot_trajectory(traj, plot)
     if animate:
         from wblab.cli.animate_cmd import write_animation
 
         write_animation(traj, animate, p)
     summary = summarize(traj, th_sig, psi_sig)
+    if yours is not None:
+        summary["your_model"] = _difference(traj, yours, dynamics)
     if as_json:
         print_json(summary)
         return
     _print_summary(summary, out, plot, animate, free_pitch=p.stop_theta is None)
+    if yours is not None:
+        _print_difference(summary["your_model"])
+
+
+def _difference(ref, yours, path: Path) -> dict:
+    """The largest difference of each angle between the student's model and the reference, and
+    when it happened (the same controller, references and initial state flew both)."""
+    import numpy as np
+
+    out = {"file": str(path), "largest_difference_deg": {}, "at_s": {}}
+    for i, name in enumerate(("phi", "theta", "psi")):
+        d = np.abs(np.degrees(yours.x[:, i] - ref.x[:, i]))
+        k = int(np.argmax(d))
+        out["largest_difference_deg"][name] = float(d[k])
+        out["at_s"][name] = float(ref.t[k])
+    return out
+
+
+def _print_difference(diff: dict) -> None:
+    from rich.table import Table
+
+    t = Table(title=f"your model ({diff['file']}) beside the reference: the same controller and references")
+    t.add_column("angle")
+    t.add_column("largest |yours − reference|", justify="right")
+    t.add_column("at", justify="right")
+    for name in ("phi", "theta", "psi"):
+        t.add_row(_SYMBOL[name], f"{diff['largest_difference_deg'][name]:.4g}°", f"t = {diff['at_s'][name]:.2f} s")
+    console().print(t)
 
 
 def _reachable(sig, text: str, duration: float, p) -> None:

@@ -61,8 +61,10 @@ def _pose_at(traj: Trajectory, i: int) -> tuple[tuple[float, float, float], dict
                                                               float(traj.ref[i, 1]))}
 
 
-def render_pose(path: Path | str, params: Params, phi: float, theta: float, psi: float) -> None:
-    """Write one pose (rad) as a picture, format from the suffix (guide Lab 1 item 2)."""
+def render_pose(path: Path | str, params: Params, phi: float, theta: float, psi: float,
+                yours: np.ndarray | None = None) -> None:
+    """Write one pose (rad) as a picture, format from the suffix (guide Lab 1 item 2); ``yours``
+    draws a student's key points over it (:meth:`WhirlybirdScene.update`)."""
     from matplotlib.backend_bases import FigureCanvasBase
 
     from wblab.viz.plots import save_figure
@@ -75,12 +77,13 @@ def render_pose(path: Path | str, params: Params, phi: float, theta: float, psi:
         raise WblabError(f"--out: {path}: expected a picture ending in "
                          f"{', '.join('.' + k for k in sorted(supported))}{hint}")
     scene = WhirlybirdScene(params)
-    scene.update(phi, theta, psi)
+    scene.update(phi, theta, psi, yours=yours)
     save_figure(scene.fig, path)
 
 
 def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: float = 20,
-                       speed: float = 1.0, progress: Progress | None = None) -> int:
+                       speed: float = 1.0, progress: Progress | None = None,
+                       yours: np.ndarray | None = None) -> int:
     """Write ``traj`` as an animation of the whirlybird (guide Lab 1, played as in Lab 2 item 4).
 
     Parameters
@@ -93,6 +96,7 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     fps : frames per second of the file, in (0, 100].
     speed : speed-up factor: 2 plays the run twice as fast (half the frames).
     progress : called as ``progress(done, total)`` after each frame.
+    yours : a student's key points at every sample of ``traj`` (n×4×3), drawn over the drawing.
 
     Returns
     -------
@@ -117,7 +121,7 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
         with sink(scene.fig, path, fps) as grab:
             for done, i in enumerate(indices, start=1):
                 angles, extra = _pose_at(traj, int(i))
-                scene.update(*angles, **extra)
+                scene.update(*angles, **extra, yours=None if yours is None else yours[int(i)])
                 grab()
                 if progress is not None:
                     progress(done, total)

@@ -59,3 +59,30 @@ def plot_trajectory(traj: Trajectory, path: Path | str, title: str | None = None
     fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')}")
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title: str) -> None:
+    """A student's model flown beside the reference under the same controller: each angle from
+    both (the reference solid, theirs dashed) with the reference's command, and the difference
+    yours − reference of all three in the last panel (``simulate --dynamics``)."""
+    plt = _figure_module()
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
+    deg = np.degrees
+    for ax, name, col, ref_col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2), (None, 0, 1)):
+        ax.plot(ref.t, deg(ref.x[:, col]), label=f"{name}: reference plant")
+        ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{name}: your model")
+        if ref_col is not None:
+            ax.plot(ref.t, deg(ref.ref[:, ref_col]), ":", color="0.4", label=f"{name} command")
+        ax.set_ylabel(f"{name} (deg)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    ax = axes[3]
+    for name, col in (("phi", 0), ("theta", 1), ("psi", 2)):
+        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{name}")
+    ax.set_ylabel("yours − reference (deg)")
+    ax.set_xlabel("t (s)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    fig.suptitle(title)
+    fig.tight_layout()
+    save_figure(fig, path)

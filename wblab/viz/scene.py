@@ -106,19 +106,23 @@ class WhirlybirdScene:
         self._draw_compass(reach, depth)
         (self._ghost,) = ax.plot([], [], [], "--o", color="0.35", alpha=0.7, lw=1.2, ms=7,
                                  mfc="none", markevery=[1])
+        # A student's own key_points (animate --kinematics): counterweight, pivot, head, rotors.
+        (self._yours,) = ax.plot([], [], [], "-o", color="magenta", lw=1.6, ms=5, alpha=0.9)
         self._label = self.fig.text(0.02, 0.97, "", va="top", family="monospace", fontsize=9)
         self.update(0.0, 0.0, 0.0)
 
     @property
     def artists(self) -> list:
         """What :meth:`update` changes: the moving parts, the reference ghost and the label."""
-        return [art for _, art in self._moving] + [self._ghost, self._label]
+        return [art for _, art in self._moving] + [self._ghost, self._yours, self._label]
 
     def update(self, phi: float, theta: float, psi: float, *, t: float | None = None,
-               ref: tuple[float, float] | None = None) -> list:
+               ref: tuple[float, float] | None = None, yours: np.ndarray | None = None) -> list:
         """Pose the whirlybird at (φ, θ, ψ) rad; show time ``t`` (s) and the references
         ``ref`` = (θ_ref, ψ_ref) rad as text and as a dashed ghost arm to where the head would be
-        (guide Lab 1 item 2; Lab 3's reference inputs). Returns the changed artists."""
+        (guide Lab 1 item 2; Lab 3's reference inputs). ``yours`` is a student's key points at
+        this pose (4×3, NED, in ``reference.KEY_POINTS`` order), drawn in magenta over the
+        drawing. Returns the changed artists."""
         for part, art in self._moving:
             polys = self._polys(part, phi, theta, psi)
             art.set_verts(polys)
@@ -133,6 +137,12 @@ class WhirlybirdScene:
             lines.append(f"θ_ref {deg(ref[0]):5.1f}°  ψ_ref {deg(ref[1]):5.1f}°  "
                          "(dashed)")
         self._ghost.set_visible(ref is not None)
+        if yours is not None:
+            head, left, right, weight = np.asarray(yours, dtype=float)
+            path = ned_to_plot(np.array([weight, np.zeros(3), head, left, right]))
+            self._yours.set_data_3d(path[:, 0], path[:, 1], path[:, 2])
+            lines.append("your key_points: magenta")
+        self._yours.set_visible(yours is not None)
         self._label.set_text("\n".join(lines))
         return self.artists
 

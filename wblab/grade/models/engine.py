@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from wblab.grade.checks import apply_requirements, unscored
-from wblab.grade.models import measure
+from wblab.grade.models import calls, measure
 from wblab.grade.models import reference as ref
 from wblab.grade.models.schema import MODEL_METRICS, AnswerSet, SampleSet
 from wblab.grade.results import CheckResult, StudentResult
@@ -22,7 +22,6 @@ from wblab.grade.verdicts import failure_verdict, record_usage, refusal
 
 # Which of the sandbox's calling conventions a metric calls.
 _CONVENTION = {"rotate": "rotate", "key_points": "key_points"}
-_OUTPUT_NAMES = {"rotate": "rotate()", "key_points": "key_points()", "f_simplified": "f()", "f_full": "f()"}
 
 
 def convention_of(rubric, metric: str) -> str:
@@ -31,26 +30,7 @@ def convention_of(rubric, metric: str) -> str:
     return f"f_{rubric.model}" if conv == "f" else _CONVENTION[conv]
 
 
-class _Ended(Exception):
-    """A scenario cannot be scored: ``kind`` is the verdict kind, ``message`` why."""
-
-    def __init__(self, kind: str, message: str) -> None:
-        super().__init__(message)
-        self.kind, self.message = kind, message
-
-
-def _values(session, convention: str, rows: np.ndarray, what: str) -> np.ndarray:
-    """The student's answers for every row (one round trip), or _Ended with the verdict."""
-    result = session.call(convention, rows.tolist(), what=what)
-    if result.failure is not None:
-        raise _Ended(result.failure.kind, result.failure.message)
-    values = np.array(result.values, dtype=float)
-    bad = ~np.isfinite(values)
-    if bad.any():
-        row, col = (int(v) for v in np.argwhere(bad)[0])
-        raise _Ended("bad_output", f"{_OUTPUT_NAMES[convention]} returned a non-finite value "
-                                   f"({values[row, col]}) in output {col + 1} of call {row + 1} of {what}")
-    return values
+_values = calls.values
 
 
 def _energy_drift(session, rubric, scen: SampleSet, what: str) -> measure.Measured:
@@ -114,7 +94,7 @@ def _for_check(metric: str, by_equation: dict[str, list[str]]) -> list[str]:
 
 
 def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResult]:
-    """Every check of one sampled scenario, in rubric order (raises _Ended)."""
+    """Every check of one sampled scenario, in rubric order (raises calls.CallFailed)."""
     kind = rubric.kind
     results: dict[str, CheckResult] = {}
     sampled = [c for c in checks if c.metric != "energy"]
@@ -240,7 +220,7 @@ def _function_results(sub, rubric, isolation: str, limits, info: dict
                     try:
                         by_scenario[scen.name] = apply_requirements(
                             mine, _score_scenario(session, rubric, scen, mine))
-                    except _Ended as exc:
+                    except calls.CallFailed as exc:
                         by_scenario[scen.name] = [unscored(c, exc.message) for c in mine]
                         failed.append((scen.name, exc.message, exc.kind))
             except SubmissionFailed as exc:
