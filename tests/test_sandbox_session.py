@@ -241,7 +241,7 @@ def test_a_sandbox_that_cannot_start_is_infrastructure(tmp_path, monkeypatch):
 
 
 def test_explicit_bubblewrap_requires_it(tmp_path, monkeypatch):
-    monkeypatch.setattr("wblab.grade.sandbox.session.bubblewrap_available", lambda: False)
+    monkeypatch.setattr("wblab.grade.sandbox.sandboxed.bubblewrap_available", lambda: False)
     with pytest.raises(RuntimeError):
         session(write(tmp_path, ECHO), "bubblewrap")
     assert session(write(tmp_path, ECHO), "auto").isolation == "process"
