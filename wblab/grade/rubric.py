@@ -87,8 +87,8 @@ _CHECK_KEYS = {"name", "scenario", "metric", "signal", "edge", "max", "min", "po
 NOISE_SCORES = ("worst", "mean")
 MAX_REALIZATIONS = 20  # noise draws per scenario (each is a whole flight)
 MAX_PERIODS = 1_000_000  # loop periods per scenario (a typo like duration = 1e7 is not a rubric)
-_LIMIT_KEYS = {"cpu_start", "cpu_per_scenario", "cpu_total", "idle_seconds", "wall_backstop",
-               "memory_bytes", "file_size_bytes", "open_files", "processes", "output_bytes"}
+_LIMIT_KEYS = {"cpu_start", "cpu_per_scenario", "cpu_per_call", "cpu_total", "idle_seconds",
+               "wall_backstop", "memory_bytes", "file_size_bytes", "open_files", "processes", "output_bytes"}
 
 
 @dataclass(frozen=True)

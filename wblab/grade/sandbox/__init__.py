@@ -1,10 +1,14 @@
 """The isolation layer of ``wblab grade``: a student's controller runs in a child process that the
-grader drives one loop period at a time, and nothing but PWM numbers and short messages crosses.
+grader drives one loop period at a time (``SandboxSession``), and a student's plain functions
+(Lab 1's ``rotate`` and ``key_points``, Labs 2-3's ``f``) run in one that answers a whole batch of
+calls per round trip (``FunctionSession``); nothing but numbers and short messages crosses.
 
-Layout: the parent (trusted) side is ``session`` (the API), ``channel`` (framed pipes, deadlines,
-capped output), ``isolation`` (command lines, probes), ``private_copy``, ``uids``, ``limits`` and
-``verdict``; the child side is ``runner`` with ``child_confine`` and ``child_adapters``; ``protocol``
-is shared. The child side imports only the standard library and its own folder.
+Layout: the parent (trusted) side is ``session`` and ``functions`` (the APIs), ``sandboxed`` (what
+both share: spawning, budgets, verdicts, ending), ``channel`` (framed pipes, deadlines, capped
+output), ``isolation`` (command lines, probes), ``private_copy``, ``uids``, ``limits`` and
+``verdict``; the child side is ``runner`` with ``child_confine``, ``child_adapters`` and
+``child_functions``; ``protocol`` is shared. The child side imports only the standard library, its
+own folder and, for functions, numpy (imported before any student code, like MathScript's compiler).
 
 What each isolation mode guarantees (when the grader runs as root; see the notes for non-root)
 ------------------------------------------------------------------------------------------------
@@ -70,9 +74,11 @@ holds descriptor numbers, the kind, the uid, the seed and the limits); in proces
 pid namespace the grader's own command line is visible to the student, as to any local user.
 """
 
+from wblab.grade.sandbox.functions import CallResult, FunctionSession
 from wblab.grade.sandbox.isolation import bubblewrap_available
 from wblab.grade.sandbox.limits import Limits
 from wblab.grade.sandbox.session import OBS_FIELDS, SandboxSession
 from wblab.grade.sandbox.verdict import SubmissionFailed, Verdict
 
-__all__ = ["OBS_FIELDS", "Limits", "SandboxSession", "SubmissionFailed", "Verdict", "bubblewrap_available"]
+__all__ = ["OBS_FIELDS", "CallResult", "FunctionSession", "Limits", "SandboxSession", "SubmissionFailed",
+           "Verdict", "bubblewrap_available"]

@@ -55,19 +55,20 @@ def where(tb, root: str) -> str | None:
     return last
 
 
-def describe(exc: BaseException, root: str, doing: str) -> str:
-    """One line: where, what was being done, the exception type and message."""
+def describe(exc: BaseException, root: str, doing: str, who: str = "a controller") -> str:
+    """One line: where, what was being done, the exception type and message (``who`` is what
+    must return instead of exiting)."""
     loc = where(exc.__traceback__, root)
     prefix = f"{loc}: " if loc else ""
     name = type(exc).__name__
     if isinstance(exc, SystemExit):
-        return f"{prefix}{doing} called sys.exit({_safe_str(exc)}); a controller must return, not exit"
+        return f"{prefix}{doing} called sys.exit({_safe_str(exc)}); {who} must return, not exit"
     if isinstance(exc, SyntaxError) and isinstance(exc.filename, str):
         return f"{_rel(exc.filename, root)}:{exc.lineno}: syntax error: {exc.msg}"
     return f"{prefix}{doing} raised {name}: {_safe_str(exc)}"
 
 
-def _kind_of(value: Any) -> str:
+def kind_of(value: Any) -> str:
     """What a value is, without calling any of its (student-defined) methods."""
     if value is None:
         return "None"
@@ -78,7 +79,14 @@ def _kind_of(value: Any) -> str:
 
 # --- the return value -----------------------------------------------------------------------------
 
-_TEXT = (str, bytes, bytearray, memoryview)
+TEXT = (str, bytes, bytearray, memoryview)
+
+
+def not_numbers(value: Any) -> bool:
+    """Whether ``value`` is of a kind no numeric answer may be, whatever it holds: None, text
+    (``float("50")`` would accept it), mappings and sets (unordered; also what a fake
+    ``{"score": 100}`` is)."""
+    return value is None or isinstance(value, (*TEXT, dict, set, frozenset)) or hasattr(type(value), "keys")
 
 
 def to_pwm(value: Any) -> tuple[float, float]:
@@ -90,8 +98,8 @@ def to_pwm(value: Any) -> tuple[float, float]:
     a float. NaN and infinities pass through: the grader decides what they mean.
     """
     expected = "update() must return two numbers (u_left, u_right)"
-    if isinstance(value, (*_TEXT, dict, set, frozenset)) or hasattr(type(value), "keys"):
-        raise BadOutput(f"{expected}, got {_kind_of(value)}")
+    if not_numbers(value):
+        raise BadOutput(f"{expected}, got {kind_of(value)}")
     try:
         iterator = iter(value)
         items = []
@@ -102,31 +110,32 @@ def to_pwm(value: Any) -> tuple[float, float]:
     except MemoryError:
         raise
     except BaseException:
-        raise BadOutput(f"{expected}, got {_kind_of(value)}") from None
+        raise BadOutput(f"{expected}, got {kind_of(value)}") from None
     if len(items) != 2:
         more = " with more than 2 values" if len(items) > 2 else ""
-        raise BadOutput(f"{expected}, got {_kind_of(value)}{more}")
+        raise BadOutput(f"{expected}, got {kind_of(value)}{more}")
     out = []
     for item in items:
-        if isinstance(item, _TEXT) or isinstance(item, complex):
-            raise BadOutput(f"{expected}, got {_kind_of(item)} among them")
+        if isinstance(item, TEXT) or isinstance(item, complex):
+            raise BadOutput(f"{expected}, got {kind_of(item)} among them")
         try:
             number = float(item)
         except MemoryError:
             raise
         except BaseException:
-            raise BadOutput(f"{expected}; {_kind_of(item)} could not be converted to a number") from None
+            raise BadOutput(f"{expected}; {kind_of(item)} could not be converted to a number") from None
         if type(number) is not float:  # float() of a subclass instance is exact; belt and braces
-            raise BadOutput(f"{expected}; {_kind_of(item)} did not convert to a plain float")
+            raise BadOutput(f"{expected}; {kind_of(item)} did not convert to a plain float")
         out.append(number)
     return out[0], out[1]
 
 
-# --- Python controllers ---------------------------------------------------------------------------
+# --- Python submissions ----------------------------------------------------------------------------
 
-def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: int) -> list[Stepper]:
-    """Run the student's ``entry`` (below ``root``) and build one ``Controller(params, ts)`` per
-    scenario, each with its own params namespace (so one scenario cannot change another's)."""
+def exec_module(root: str, entry: str, name: str) -> types.ModuleType:
+    """Run the student's ``entry`` (below ``root``) as the module ``name``; StartFailure with the
+    student's file and line when it does not parse or raises. Its folder goes first on the import
+    path: a submission folder may hold helper modules next to the entry."""
     path = os.path.join(root, entry)
     try:
         with open(path, "rb") as f:
@@ -140,10 +149,10 @@ def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: i
     except (ValueError, UnicodeDecodeError) as exc:  # NUL bytes, undecodable text
         raise StartFailure("syntax_error", f"{entry}: not valid Python source ({_safe_str(exc)})") from None
 
-    module = types.ModuleType("controller")
+    module = types.ModuleType(name)
     module.__file__ = path
-    sys.modules["controller"] = module
-    sys.path.insert(0, root)  # a submission folder may hold helper modules next to controller.py
+    sys.modules[name] = module
+    sys.path.insert(0, root)
     try:
         exec(code, module.__dict__)
     except MemoryError:
@@ -154,7 +163,16 @@ def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: i
         raise StartFailure("import_error", describe(exc, root, f"running {entry}")) from None
     except BaseException as exc:
         raise StartFailure("exception", describe(exc, root, f"running {entry}")) from None
+    return module
 
+
+CONTROLLER_MODULE = "controller"  # the module name a controller's file runs as, whatever its file name
+
+
+def load_python(root: str, entry: str, params: dict[str, float], ts: float, n: int) -> list[Stepper]:
+    """Run the student's ``entry`` (below ``root``) and build one ``Controller(params, ts)`` per
+    scenario, each with its own params namespace (so one scenario cannot change another's)."""
+    module = exec_module(root, entry, CONTROLLER_MODULE)
     cls = module.__dict__.get("Controller")
     try:
         ok = isinstance(cls, type) and callable(getattr(cls, "update", None))

@@ -29,6 +29,8 @@ class Limits:
       ``Controller(params, ts)`` per scenario;
     * ``cpu_per_scenario``: the loop periods may use ``cpu_per_scenario * n_scenarios`` CPU seconds
       in all (scenarios fly in lock-step, so they share one budget);
+    * ``cpu_per_call``: a batch of n calls of a student's function (Labs 1-3, ``FunctionSession``)
+      may use ``cpu_per_call * n`` CPU seconds, counted from the batch's start;
     * ``cpu_total``: everything. It is also each process's RLIMIT_CPU (plus five seconds), the
       kernel's own stop should the grader's checks be late.
 
@@ -49,6 +51,7 @@ class Limits:
 
     cpu_start: float = 10.0
     cpu_per_scenario: float = 20.0
+    cpu_per_call: float = 0.05
     cpu_total: float = 60.0
     idle_seconds: float = 10.0
     wall_backstop: float | None = None
@@ -60,7 +63,7 @@ class Limits:
     tmp_bytes: int = 16 << 20
 
     def __post_init__(self) -> None:
-        for name in ("cpu_start", "cpu_per_scenario", "cpu_total", "idle_seconds"):
+        for name in ("cpu_start", "cpu_per_scenario", "cpu_per_call", "cpu_total", "idle_seconds"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"Limits.{name} must be a positive number of seconds")
@@ -93,7 +96,7 @@ class Limits:
 
 
 INT_KEYS = ("memory_bytes", "file_size_bytes", "open_files", "processes", "output_bytes", "tmp_bytes")
-FLOAT_KEYS = ("cpu_start", "cpu_per_scenario", "cpu_total", "idle_seconds", "wall_backstop")
+FLOAT_KEYS = ("cpu_start", "cpu_per_scenario", "cpu_per_call", "cpu_total", "idle_seconds", "wall_backstop")
 
 
 def from_rubric(values: dict) -> Limits:

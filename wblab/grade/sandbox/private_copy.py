@@ -36,6 +36,8 @@ def entry_name(submission: Path, kind: str, entry: str | None = None) -> str:
         if not entry.lower().endswith(want):
             raise _refuse(f"{entry}: expected a {'Python' if kind == 'python' else 'MathScript'} "
                           f"{want} file")
+        if not os.path.lexists(submission / entry):
+            raise _refuse(f"the submission has no {entry}")
         return entry
     if kind == "python":
         if submission.is_dir():

@@ -15,9 +15,19 @@ READY       c -> p     empty; the submission loaded and n controllers were built
 FAIL        c -> p     one message block (verdict code, text); the child then exits
 STEP        p -> c     n active flags (bytes) + n * N_OBS little-endian doubles
 REPLY       c -> p     n status bytes + 2n doubles + one message block per failed scenario
+CALL        p -> c     u8 convention index (into INIT's list), u32 rows, u16 row width, then
+                       rows * width little-endian doubles (row-major)
+VALUES      c -> p     u8 status, u32 rows answered, answered * out_width doubles, then one
+                       message block iff the status is not OK (about row ``answered``)
 ==========  =========  ================================================================
 
 A message block is ``u8 code, u16 length, UTF-8 text`` with at most MAX_MESSAGE bytes of text.
+
+STEP/REPLY drive a controller one loop period at a time; CALL/VALUES evaluate one of a student's
+plain functions (Labs 1-3) at a whole batch of inputs in one round trip. A batch stops at its first
+failing row, so VALUES answers rows ``0 .. answered-1`` and, on failure, says why row ``answered``
+failed. Both frames are bounded by MAX_BATCH: the parent refuses (ValueError) a batch whose request
+or reply could be larger, and never splits one silently.
 """
 
 from __future__ import annotations
@@ -27,8 +37,9 @@ import struct
 MAGIC = b"WBsx"
 HEADER = struct.Struct("<4sBII")  # magic, kind, seq, payload length
 
-HELLO, INIT, READY, FAIL, STEP, REPLY = 1, 2, 3, 4, 5, 6
-KIND_NAMES = {HELLO: "HELLO", INIT: "INIT", READY: "READY", FAIL: "FAIL", STEP: "STEP", REPLY: "REPLY"}
+HELLO, INIT, READY, FAIL, STEP, REPLY, CALL, VALUES = 1, 2, 3, 4, 5, 6, 7, 8
+KIND_NAMES = {HELLO: "HELLO", INIT: "INIT", READY: "READY", FAIL: "FAIL", STEP: "STEP", REPLY: "REPLY",
+              CALL: "CALL", VALUES: "VALUES"}
 
 # Per-scenario status in a REPLY. INACTIVE is required exactly for the scenarios the parent did not
 # ask about, so a reply cannot invent results for them.
@@ -43,6 +54,7 @@ FAIL_CODE_OF = {name: code for code, name in FAIL_CODES.items()}
 N_OBS = 15           # observation fields per scenario (session.OBS_FIELDS)
 MAX_MESSAGE = 512    # bytes of UTF-8 text in one message block
 MAX_INIT = 1 << 20   # bytes of the INIT JSON (parent -> child; a sanity bound only)
+MAX_BATCH = 4 << 20  # bytes of one CALL or VALUES payload (the parent keeps batches below it)
 
 # Exit statuses of the runner that the parent reads as "the sandbox itself failed to come up"
 # (only before HELLO, when no student code has run) or "the channel was lost" (student tampering).
@@ -178,3 +190,117 @@ def decode_reply(payload: bytes, active: list[bool]) -> list[Result]:
     if at != len(payload):
         raise ProtocolError("trailing bytes after REPLY")
     return out
+
+
+# --- batches of function calls (Labs 1-3) ---------------------------------------------------------
+
+# The calling conventions a CALL may name, each with the row width it takes (None: rotate's, which
+# is 3 angles + 3*P coordinates for any P >= 1) and what one row's answer holds:
+#   rotate        (phi, theta, psi, 3xP points row-major)   -> the 3xP world points, row-major
+#   key_points    (phi, theta, psi)                         -> head, left_rotor, right_rotor,
+#                                                              counterweight: 4 x (x, y, z)
+#   f_simplified  (6 state, force, torque)                  -> the 6 numbers of x-dot
+#   f_full        (6 state, u_l, u_r)                       -> the 6 numbers of x-dot
+CONVENTIONS = ("rotate", "key_points", "f_simplified", "f_full")
+FUNCTION_NAMES = {"rotate": "rotate", "key_points": "key_points", "f_simplified": "f", "f_full": "f"}
+KEY_POINTS = ("head", "left_rotor", "right_rotor", "counterweight")  # key_points' answer, in order
+
+
+def function_label(convention: str) -> str:
+    """How messages name the student's function of a convention: ``"f()"``, ``"rotate()"``."""
+    return f"{FUNCTION_NAMES[convention]}()"
+
+_IN_WIDTH = {"rotate": None, "key_points": 3, "f_simplified": 8, "f_full": 8}
+_OUT_WIDTH = {"key_points": 12, "f_simplified": 6, "f_full": 6}
+
+_CALL = struct.Struct("<BIH")    # convention index, rows, row width
+_VALUES = struct.Struct("<BI")   # status, rows answered
+
+
+def out_width(convention: str, width: int) -> int | None:
+    """Doubles in one row's answer for ``convention`` at input row ``width``; None when the
+    convention is unknown or cannot take rows of that width."""
+    if convention not in _IN_WIDTH:
+        return None
+    if convention == "rotate":
+        return width - 3 if width >= 6 and width % 3 == 0 else None
+    return _OUT_WIDTH[convention] if width == _IN_WIDTH[convention] else None
+
+
+def max_values_length(requested: int, width_out: int) -> int:
+    """The largest VALUES payload an answer to ``requested`` rows of ``width_out`` may have."""
+    return _VALUES.size + 8 * requested * width_out + _BLOCK.size + MAX_MESSAGE
+
+
+def encode_call(index: int, rows: list[tuple[float, ...]], width: int, width_out: int) -> bytes:
+    """CALL payload: ``rows`` (each ``width`` floats) for the INIT convention number ``index``,
+    whose answer has ``width_out`` floats per row.
+
+    ValueError when the request or its largest possible answer would exceed MAX_BATCH: the caller
+    keeps batches small (nothing is split here)."""
+    if not 0 <= index < 256 or not 0 <= width < 1 << 16 or not 0 <= len(rows) < 1 << 32:
+        raise ValueError("a CALL's index, width or row count is out of range")
+    if 8 * len(rows) * max(width, width_out) + max(_CALL.size, _VALUES.size) > MAX_BATCH:
+        raise ValueError(f"a batch of {len(rows)} rows of {width} numbers (answered with "
+                         f"{width_out} each) is larger than {MAX_BATCH >> 20} MiB: call with fewer rows")
+    flat = [float(v) for row in rows for v in row]
+    if len(flat) != len(rows) * width:
+        raise ValueError(f"every row of a CALL must hold {width} numbers")
+    return _CALL.pack(index, len(rows), width) + struct.pack(f"<{len(flat)}d", *flat)
+
+
+def decode_call(payload: bytes) -> tuple[int, int, int, tuple[float, ...]]:
+    """(index, rows, width, the rows' doubles flat) of a CALL payload (child side)."""
+    if len(payload) < _CALL.size or len(payload) > MAX_BATCH:
+        raise ProtocolError("CALL payload has the wrong length")
+    index, count, width = _CALL.unpack_from(payload)
+    if len(payload) != _CALL.size + 8 * count * width:
+        raise ProtocolError("CALL payload has the wrong length")
+    return index, count, width, struct.unpack_from(f"<{count * width}d", payload, _CALL.size)
+
+
+def encode_values(status: int, answered: int, values: list[float], message: str | None = None) -> bytes:
+    """VALUES payload (child side): ``values`` holds the answered rows' doubles flat; ``message``
+    says why row ``answered`` failed (status EXCEPTION or BAD_OUTPUT)."""
+    out = _VALUES.pack(status, answered) + struct.pack(f"<{len(values)}d", *values)
+    if status != S_OK:
+        out += encode_block(status, message or "")
+    return out
+
+
+def decode_values(payload: bytes, requested: int, width_out: int
+                  ) -> tuple[int, list[tuple[float, ...]], str | None]:
+    """Strict parse of a VALUES answer to a CALL of ``requested`` rows: (status, the answered rows
+    of ``width_out`` floats each, the failure's message or None).
+
+    OK must answer every row; EXCEPTION and BAD_OUTPUT fewer (the first unanswered row is the one
+    that failed) and carry exactly one message block of their own code; nothing may follow.
+    NaN and infinities come through as floats: what they mean is the grader's decision.
+    ValueError when the request itself was larger than MAX_BATCH allows (the caller's mistake).
+    """
+    if requested < 0 or width_out < 0 or _VALUES.size + 8 * requested * width_out > MAX_BATCH:
+        raise ValueError("the batch is larger than MAX_BATCH allows")
+    if len(payload) < _VALUES.size or len(payload) > max_values_length(requested, width_out):
+        raise ProtocolError("VALUES payload has the wrong length")
+    status, answered = _VALUES.unpack_from(payload)
+    if status == S_OK:
+        if answered != requested:
+            raise ProtocolError("VALUES says OK but does not answer every row")
+    elif status in (S_EXCEPTION, S_BAD_OUTPUT):
+        if answered >= requested:
+            raise ProtocolError("VALUES reports a failure but answers every row")
+    else:
+        raise ProtocolError(f"bad VALUES status {status}")
+    end = _VALUES.size + 8 * answered * width_out
+    if len(payload) < end:
+        raise ProtocolError("VALUES payload too short")
+    flat = struct.unpack_from(f"<{answered * width_out}d", payload, _VALUES.size)
+    rows = [flat[i * width_out:(i + 1) * width_out] for i in range(answered)]
+    message = None
+    if status != S_OK:
+        code, message, end = _decode_block(payload, end)
+        if code != status:
+            raise ProtocolError("message block does not match its status")
+    if end != len(payload):
+        raise ProtocolError("trailing bytes after VALUES")
+    return status, rows, message

@@ -1,0 +1,3 @@
+def f(state, pwm, params):
+    while True:
+        pass

@@ -1,0 +1,6 @@
+HOARD = []
+
+
+def f(state, pwm, params):
+    while True:
+        HOARD.append(bytearray(16 << 20))

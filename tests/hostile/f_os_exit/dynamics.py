@@ -1,0 +1,5 @@
+import os
+
+
+def f(state, pwm, params):
+    os._exit(3)

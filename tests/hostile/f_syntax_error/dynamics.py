@@ -1,0 +1,4 @@
+import numpy as np
+
+def f(state, pwm, params)
+    return np.zeros(6)
