@@ -37,11 +37,16 @@ def key_points(phi: float, theta: float, psi: float, p: Params) -> dict[str, np.
     return {name: world[:, i] for i, name in enumerate(KEY_POINTS)}
 
 
+def split_force_torque(force: float, torque: float, p: Params) -> tuple[float, float]:
+    """The motor forces (f_l, f_r) of a total force F and a roll torque τ, as the guide's Lab 2
+    item 5 inverts F = f_l + f_r, τ = d(f_l − f_r): f_l = F/2 + τ/(2d), f_r = F/2 − τ/(2d)."""
+    return 0.5 * force + torque / (2.0 * p.d), 0.5 * force - torque / (2.0 * p.d)
+
+
 def f_simplified(state, force: float, torque: float, p: Params) -> np.ndarray:
     """Lab 2's ẋ (eqs. 2.7–2.8, θ̈ = 0) for the total force F and the roll torque τ, split into the
-    motor forces as the guide's Lab 2 item 5 does: f_l = F/2 + τ/(2d), f_r = F/2 − τ/(2d)."""
-    f_l = 0.5 * force + torque / (2.0 * p.d)
-    f_r = 0.5 * force - torque / (2.0 * p.d)
+    motor forces by :func:`split_force_torque`."""
+    f_l, f_r = split_force_torque(force, torque, p)
     return np.array(state_derivative(p, tuple(map(float, state)), f_l, f_r, "simplified"))
 
 
