@@ -249,12 +249,12 @@ def _python_choice(s: _Scan, target: Target) -> tuple[list[Listed], str]:
         stems = {f.rel: PurePosixPath(f.rel).stem for f in s.defining}
         kept = [f for f in s.defining
                 if not any(stems[f.rel] in s.imports.get(g.rel, ()) for g in s.defining if g is not f)]
-        if len(kept) > 1 and len(s.matching) == 1:  # Lab 2's dynamics.py beside Lab 3's
+        if target.arity is not None:  # Lab 2's f beside Lab 3's: only the rubric's signature counts
             return s.matching, target.defines
         return (kept if len(kept) == 1 else s.defining), target.defines
     if len(s.named) == 1:
         return s.named, f"named {target.file_name}"
-    if not s.named and len(s.py) == 1 and s.broken:
+    if not s.named and len(s.py) == 1 and s.broken and target is TARGETS["controller"]:
         return s.py, "the only .py file"
     return [], ""
 
@@ -275,6 +275,10 @@ def _nothing_message(s: _Scan, where: str, target: Target) -> str:
     if len(s.named) > 1:
         extra.append(f"several files named {target.file_name} and none {target.defines}: "
                      f"{_names(s.named)}")
+    other = [f for f in s.defining if f not in s.matching]
+    if target.arity is not None and other:
+        extra.append(f"{_names(other)} {'defines' if len(other) == 1 else 'define'} f with another "
+                     "signature: the other lab's")
     nothing = (NOTHING if target is TARGETS["controller"] else
                f"no {target.file_name} and no other .py file that {target.defines}")
     return f"{nothing} {where}" + (f" ({'; '.join(extra)})" if extra else "")
@@ -325,7 +329,9 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
 def _answers_submission(sid: str, root: Path, listing: Listing, digest: str, source: str,
                         where: str) -> Submission:
     """Lab 4: the file named answers.toml, wherever it sits, or else the only .toml file."""
-    tomls = [f for f in listing.files if PurePosixPath(f.rel).suffix.lower() == ".toml"]
+    # gains.toml belongs to a .m controller (Lab 7): never a student's answers
+    tomls = [f for f in listing.files if PurePosixPath(f.rel).suffix.lower() == ".toml"
+             and PurePosixPath(f.rel).name.lower() != "gains.toml"]
     named = [f for f in tomls if PurePosixPath(f.rel).name.lower() == ANSWERS_FILE]
     chosen = named or (tomls if len(tomls) == 1 else [])
     if len(chosen) > 1:

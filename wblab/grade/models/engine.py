@@ -87,10 +87,10 @@ def _for_check(metric: str, by_equation: dict[str, list[str]]) -> list[str]:
     """The diagnoses that bear on one check: its own equation's, all three accelerations' for
     ``accelerations``, every one for ``energy`` (any wrong term can break conservation)."""
     if metric == "energy":
-        return [m for ms in by_equation.values() for m in ms]
+        return list(dict.fromkeys(m for ms in by_equation.values() for m in ms))
     names = {"accelerations": ("roll", "pitch", "yaw"), "rotation": ("rotation",),
              "key_points": ("key_points", "rotation")}.get(metric, (metric,))
-    return [m for n in names for m in by_equation.get(n, [])]
+    return list(dict.fromkeys(m for n in names for m in by_equation.get(n, [])))
 
 
 def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResult]:
@@ -179,7 +179,7 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
     if rubric.kind == "answers":
         checks, failed, note = _answers_results(sub, rubric)
         notes += [note] if note else []
-        info["isolation"] = "none (a data file: read, never run)"
+        info["isolation"] = ""  # nothing ran: a data file, read by the grader
     else:
         checks, failed = _function_results(sub, rubric, isolation,
                                            limits if limits is not None else from_rubric(rubric.limits), info)

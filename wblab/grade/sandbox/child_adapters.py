@@ -8,7 +8,6 @@ runner's paths: the traceback is filtered to frames inside the submission folder
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 import traceback

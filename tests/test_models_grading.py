@@ -1,0 +1,157 @@
+"""Grading labs 1–4 end to end, through the CLI and the real sandbox: the bundled class's
+per-lab work (one correct student and the typical mistakes), the messages and diagnoses a
+student reads, the reports' formats, and a student flying or drawing their own model."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tests.cli_helpers import grade_ok, run, students_of
+from tests.test_report_contracts import DOCS, TESTS, junit_valid, validate
+
+ROOT = Path(__file__).resolve().parent.parent
+CLASS = ROOT / "submissions"
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """The bundled class on each labs 1–4 rubric: lab → students by id."""
+    tmp = tmp_path_factory.mktemp("labs14")
+    out = {}
+    for rubric in ("lab1", "lab2", "lab3-dynamics", "lab4"):
+        grade_ok(CLASS, "--rubric", rubric, "--results-dir", tmp / rubric, "-f", "json",
+                 "-o", tmp / f"{rubric}.json", "-f", "junit", "-o", tmp / f"{rubric}.xml")
+        out[rubric] = students_of(tmp / f"{rubric}.json")
+        out[rubric + ".paths"] = (tmp / f"{rubric}.json", tmp / f"{rubric}.xml")
+    return out
+
+
+def _failed(student: dict) -> dict[str, str]:
+    return {c["name"]: c["message"] for c in student["checks"] if not c["passed"]}
+
+
+def test_the_correct_student_scores_full_marks_on_every_lab(graded):
+    for rubric in ("lab1", "lab2", "lab3-dynamics", "lab4"):
+        alice = graded[rubric]["alice_good"]
+        assert (alice["verdict"], alice["score"], alice["max_score"]) == ("ok", 100.0, 100.0), rubric
+
+
+def test_lab1_says_which_mistake_the_rotation_has(graded):
+    bob, carol = graded["lab1"]["bob_underdamped"], graded["lab1"]["carol_saturates"]
+    assert bob["verdict"] == carol["verdict"] == "ok" and bob["score"] == carol["score"] == 0.0
+    assert "applied yaw, then pitch, then roll (R = Rx(φ)Ry(θ)Rz(ψ))" in _failed(bob)["rotation R = Rz(ψ)Ry(θ)Rx(φ)"]
+    assert "converted the angles to radians (×π/180), but they already are in radians" in _failed(carol)["rotation R = Rz(ψ)Ry(θ)Rx(φ)"]
+    # the key points inherit the rotation's mistake, and say so
+    assert "your key points' rotation applied yaw, then pitch, then roll" in _failed(bob)["head"]
+    # a file that does not parse is not taken for a kinematics.py it was never meant to be
+    assert graded["lab1"]["frank_syntax"]["verdict"] == "no_submission"
+    # students without a kinematics.py are listed, never skipped
+    assert graded["lab1"]["grace_hangs"]["verdict"] == "no_submission"
+    assert "no kinematics.py" in graded["lab1"]["grace_hangs"]["message"]
+
+
+def test_lab2_scores_each_equation_apart_and_a_raise_is_that_students_verdict(graded):
+    dave, erin = graded["lab2"]["dave_wrong_fe"], graded["lab2"]["erin_raises"]
+    failed = _failed(dave)
+    assert set(failed) == {"roll equation (2.7)"}, failed  # the yaw equation does not see τ
+    assert dave["score"] == 70.0
+    assert "your roll torque has the wrong sign, as if the motors were swapped" in failed["roll equation (2.7)"]
+    # Bob handed in Lab 3's f only: not graded as Lab 2's, and told why
+    bob = graded["lab2"]["bob_underdamped"]
+    assert bob["verdict"] == "no_submission" and "the other lab's" in bob["message"], bob["message"]
+    assert erin["verdict"] == "exception"
+    msg = _failed(erin)["roll equation (2.7)"]
+    assert "dynamics.py:" in msg and "ValueError" in msg and "roll beyond 45 degrees" in msg
+    # each scenario says where in it the raise happened: the energy flights roll past 45° too
+    energy = next(c for c in erin["checks"] if c["metric"] == "energy")
+    assert "flights of 'free flights' with zero input" in energy["message"], energy
+
+
+def test_lab3_finds_the_guides_c2_sign_and_the_missing_pwm_limits(graded):
+    bob, carol = graded["lab3-dynamics"]["bob_underdamped"], graded["lab3-dynamics"]["carol_saturates"]
+    pitch = _failed(bob)["pitch acceleration"]
+    assert "is the guide's printed −2φ̇θ̇(J_z − J_y)s_φc_φ, a sign typo" in pitch, pitch
+    assert not _failed(bob).get("roll acceleration")
+    assert "energy conserved with the motors off" in _failed(bob)
+    assert set(_failed(carol)) == {"PWM limited to [0, 100]"}
+    msg = _failed(carol)["PWM limited to [0, 100]"]
+    assert msg.count("does not limit the PWM commands to [0, 100]") == 1, msg
+    assert carol["score"] == 90.0
+
+
+def test_lab4_names_the_wrong_entry_and_never_the_expected_value(graded):
+    dave = graded["lab4"]["dave_wrong_fe"]
+    failed = _failed(dave)
+    assert failed["equilibrium force F_e"] == "F_e has the wrong sign"
+    assert "degrees for radians" in failed["b_ψ (eq. 4.14)"]
+    assert "entry (4, 1)" in failed["A_lat (eq. 4.10)"] and "5.99" not in failed["A_lat (eq. 4.10)"]
+    assert dave["score"] == 55.0
+    assert graded["lab4"]["erin_raises"]["verdict"] == "no_submission"
+    # a .m's gains.toml is never taken for answers
+    assert graded["lab4"]["heidi_mathscript"]["verdict"] == "no_submission"
+
+
+def test_the_reports_of_labs_1_4_validate_against_their_consumers_schemas(graded):
+    for rubric in ("lab1", "lab2", "lab3-dynamics", "lab4"):
+        report, junit = graded[rubric + ".paths"]
+        validate(json.loads(report.read_text()), DOCS / "wblab-grade-1.schema.json")
+        junit_valid(junit)
+
+
+def test_gradescope_results_for_a_dynamics_submission_validate(tmp_path):
+    out = tmp_path / "results.json"
+    grade_ok(CLASS / "bob_underdamped", "--rubric", "lab3-dynamics", "-f", "gradescope", "-o", out,
+             "--results-dir", tmp_path / "r")
+    doc = json.loads(out.read_text())
+    validate(doc, TESTS / "gradescope-results.schema.json")
+    assert any("φ̇θ̇" in t.get("output", "") for t in doc["tests"])
+
+
+def test_the_same_grades_with_any_jobs(tmp_path, graded):
+    grade_ok(CLASS, "--rubric", "lab3-dynamics", "--jobs", "1", "--results-dir", tmp_path / "r1",
+             "-f", "json", "-o", tmp_path / "one.json")
+    one = students_of(tmp_path / "one.json")
+    many = graded["lab3-dynamics"]
+    for sid, s in one.items():
+        assert (s["score"], s["verdict"]) == (many[sid]["score"], many[sid]["verdict"]), sid
+        assert [c["message"] for c in s["checks"]] == [c["message"] for c in many[sid]["checks"]], sid
+
+
+def test_simulate_flies_a_students_model_beside_the_reference(tmp_path):
+    common = ("simulate", "--controller", "slc", "--theta-ref", "step:20@0.5", "--psi-ref", "step:40@0.5",
+              "--duration", "4", "--json")
+    good = run(*common, "--dynamics", CLASS / "alice_good" / "lab3" / "dynamics.py")
+    assert good.exit_code == 0, good.stdout + good.stderr
+    diff = json.loads(good.stdout)["your_model"]["largest_difference_deg"]
+    assert max(diff.values()) < 1e-9, diff  # the same model: the same flight
+    plot = tmp_path / "cmp.png"
+    bad = run(*common, "--dynamics", CLASS / "bob_underdamped" / "lab3" / "dynamics.py", "--plot", plot)
+    assert bad.exit_code == 0, bad.stdout + bad.stderr
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the guide's c₂ sign couples roll and pitch rates: small here, but not zero
+    # the guide's c₂ sign acts where roll and pitch move together (the yaw step rolls the head)
+    assert json.loads(bad.stdout)["your_model"]["largest_difference_deg"]["theta"] > 1e-3
+
+
+def test_simulate_reports_a_students_model_that_raises_in_one_line(tmp_path):
+    r = run("simulate", "--model", "simplified", "--x0", "60,0,0,0,0,0", "--duration", "1",
+            "--dynamics", CLASS / "erin_raises" / "lab2" / "dynamics.py")
+    assert r.exit_code == 2 and "Traceback" not in r.stderr + r.stdout
+    assert "--dynamics" in r.stderr and "roll beyond 45 degrees" in r.stderr
+
+
+def test_animate_draws_a_students_key_points(tmp_path):
+    out = tmp_path / "pose.png"
+    r = run("animate", "--phi", "30", "--theta", "20", "--psi", "40", "--out", out,
+            "--kinematics", CLASS / "carol_saturates" / "lab1" / "kinematics.py")
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "largest distance from the reference's" in r.stdout and " 0 mm" not in r.stdout
+    ok = run("animate", "--phi", "30", "--theta", "20", "--psi", "40", "--out", tmp_path / "a.png",
+             "--kinematics", CLASS / "alice_good" / "lab1" / "kinematics.py")
+    assert ok.exit_code == 0 and "largest distance from the reference's 0 mm" in ok.stdout, ok.stdout
+    needs_out = run("animate", "--kinematics", CLASS / "alice_good" / "lab1" / "kinematics.py")
+    assert needs_out.exit_code == 2 and "give --out" in needs_out.stderr
