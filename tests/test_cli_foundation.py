@@ -200,7 +200,10 @@ def test_simulate_flies_the_machine_every_rubric_flies(tmp_path):
 
     lo, hi = MACHINE_STOPS_DEG["theta"]
     for path in sorted((Path(__file__).resolve().parents[1] / "rubrics").glob("*.toml")):
-        for s in load_rubric(path).scenarios:
+        rubric = load_rubric(path)
+        if rubric.grades_models:  # labs 1–4 call functions at sampled inputs: nothing flies
+            continue
+        for s in rubric.scenarios:
             assert s.plant.stop_theta == pytest.approx((math.radians(lo), math.radians(hi))), path
     fall = ("simulate", "--controller", "none", "--theta-ref", "step:20@1", "--duration", "3", "--json")
     j = json.loads(run(*fall).stdout)
