@@ -23,7 +23,8 @@ def _wblab(*args, cwd):
 
 def test_one_copy_of_the_rubrics():
     assert (ROOT / "rubrics").resolve() == FOLDER
-    assert set(bundled()) == {"lab3", "lab5", "lab6", "lab7", "lab7-mathscript"}
+    assert set(bundled()) == {"lab1", "lab2", "lab3", "lab3-dynamics", "lab4", "lab5", "lab6", "lab7",
+                              "lab7-mathscript"}
 
 
 def test_rubrics_lists_each_with_points_and_scenarios():
