@@ -21,8 +21,9 @@ def _reference(rubric: str) -> Path:
 
     for lab in sorted((ROOT / "labs").glob("*/lab.toml")):
         t = read_toml(lab)
-        if Path(t.get("rubric", "")).name == rubric:
-            return (lab.parent / t["solution"]).resolve()
+        for pair in [t, *t.get("graded", [])]:  # a lab may grade several files ([[graded]])
+            if Path(pair.get("rubric", "")).name == rubric:
+                return (lab.parent / pair["solution"]).resolve()
     raise AssertionError(rubric)
 
 

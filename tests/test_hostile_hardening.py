@@ -277,7 +277,7 @@ def test_student_code_runs_unprivileged(tmp_path, mode):
 @pytest.mark.parametrize("mode", _modes())
 def test_no_uid_lease_means_no_student_code(tmp_path, mode, monkeypatch):
     """As root without a sandbox uid, the session refuses (infrastructure) and starts nothing."""
-    import wblab.grade.sandbox.session as session_mod
+    import wblab.grade.sandbox.sandboxed as session_mod  # where every session leases its uid
 
     monkeypatch.setattr(session_mod, "lease_uid_or_reason", lambda: (None, "forced by the test"))
     drop = tmp_path / "drop"
@@ -338,7 +338,7 @@ def test_grade_as_root_without_a_lease_refuses_in_one_line_and_grades_nobody(tmp
 @pytest.mark.skipif(not IS_ROOT, reason="the uid lease exists only for a root grader")
 def test_a_session_refusal_is_an_infrastructure_error_not_a_grade(tmp_path, monkeypatch):
     """The engine marks it as the grader's fault: --resume grades it again, nobody keeps a zero."""
-    import wblab.grade.sandbox.session as session_mod
+    import wblab.grade.sandbox.sandboxed as session_mod  # where every session leases its uid
     from wblab.grade.engine import grade_submission
     from wblab.grade.rubric import load_rubric
     from wblab.grade.submissions import discover

@@ -6,6 +6,7 @@ Canvas's SIS login is never altered; --out is checked before anyone is graded, a
 import csv
 import io
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -49,10 +50,7 @@ def graded(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("contracts")
     cls = tmp / "class"
     for name in ("alice_good", "erin_raises", "frank_syntax", "heidi_mathscript"):
-        src = ROOT / "submissions" / name
-        (cls / name).mkdir(parents=True)
-        for f in src.iterdir():
-            (cls / name / f.name).write_bytes(f.read_bytes())
+        shutil.copytree(ROOT / "submissions" / name, cls / name)  # with the students' lab folders
     (cls / "notes.txt").write_text("not a submission")
     r = run("grade", cls, "--results-dir", tmp / "res", "-f", "json", "-o", tmp / "c.json",
             "-f", "junit", "-o", tmp / "c.xml", "-f", "canvas", "-o", tmp / "canvas.csv")

@@ -12,8 +12,10 @@ too busy for the wall-clock backstop is the usual cause); if it fails again it s
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import signal
 from dataclasses import replace
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -130,6 +132,17 @@ def new_run(rubric: Rubric) -> GradeRun:
     return GradeRun(rubric.name, rubric.path, rubric.hash, rubric.lab, __version__)
 
 
+@contextlib.contextmanager
+def _uninterrupted():
+    """SIGINT and SIGTERM held back (delivered on leaving) for a few lines that must not be torn."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def grade_class(
     submissions: list[Submission],
     rubric: Rubric,
@@ -163,6 +176,12 @@ def grade_class(
     total = len(submissions)
 
     def record(result: StudentResult, trajs: dict | None = None) -> None:
+        # Ctrl-C waits until this student is saved and in the summary: an interrupt between the
+        # two would leave a finished student's file that the summary does not list.
+        with _uninterrupted():
+            _record(result, trajs)
+
+    def _record(result: StudentResult, trajs: dict | None = None) -> None:
         if report is not None:
             try:
                 report(result, trajs or {})
