@@ -4,6 +4,8 @@ folder with its entrypoint run on a stand-in /grade. Outputs validated against s
 from each platform's published spec (tests/schemas)."""
 
 import json
+
+import pytest
 import os
 import shutil
 import subprocess
@@ -84,9 +86,9 @@ def test_the_wheel_in_the_zip_installs_and_carries_the_rubrics(tmp_path):
     assert "Requires-Dist: numpy" in meta and "Requires-Dist: pytest" not in meta
 
 
-def _pl_job(tmp_path, files):
+def _pl_job(tmp_path, files, rubric="lab6"):
     q = tmp_path / "question"
-    r = run("autograder", "prairielearn", "--rubric", "lab6", "--out", q)
+    r = run("autograder", "prairielearn", "--rubric", rubric, "--out", q)
     assert r.exit_code == 0, r.stdout + r.stderr
     grade = tmp_path / "grade"
     shutil.copytree(q / "tests", grade / "tests")  # PrairieLearn copies the question's tests/
@@ -163,3 +165,21 @@ def test_the_questions_upload_element_is_one_prairielearn_accepts(tmp_path):
     assert required == [] and optional and not any("/" in n for n in optional)
     for upload in ("controller.py", "my_ctrl.py", "mixer.py", "whirlybird_ctrl.m", "gains.toml"):
         assert any(fnmatch.fnmatch(upload, p) for p in optional), upload
+
+
+@pytest.mark.parametrize("rubric, upload, score, needle", [
+    ("lab1", ("kinematics.py", ROOT / "submissions" / "bob_underdamped" / "lab1" / "kinematics.py"), 0.0,
+     "yaw, then pitch, then roll"),
+    ("lab3-dynamics", ("dynamics.py", ROOT / "labs" / "lab3" / "dynamics.py"), 1.0, ""),
+    ("lab4", ("answers.toml", ROOT / "submissions" / "dave_wrong_fe" / "lab4" / "answers.toml"), 0.55,
+     "F_e has the wrong sign"),
+])
+def test_prairielearn_grades_labs_1_to_4_uploads(tmp_path, rubric, upload, score, needle):
+    """The question asks for the file the rubric grades, and its grader scores it."""
+    name, src = upload
+    q, res = _pl_job(tmp_path, {name: src.read_bytes()}, rubric)
+    _valid(res, "prairielearn-results.schema.json")
+    assert res["gradable"] and abs(res["score"] - score) < 1e-9, res
+    assert needle in json.dumps(res, ensure_ascii=False)
+    html = (q / "question.html").read_text()
+    assert "class Controller" not in html and name in html

@@ -155,3 +155,18 @@ def test_animate_draws_a_students_key_points(tmp_path):
     assert ok.exit_code == 0 and "largest distance from the reference's 0 mm" in ok.stdout, ok.stdout
     needs_out = run("animate", "--kinematics", CLASS / "alice_good" / "lab1" / "kinematics.py")
     assert needs_out.exit_code == 2 and "give --out" in needs_out.stderr
+
+
+def test_a_students_model_gets_the_pwm_as_commanded_so_its_own_limits_show(tmp_path):
+    """Lab 3's f limits the PWM itself (item 4): simulate must not clip it first."""
+    ctl = tmp_path / "controller.py"
+    ctl.write_text("class Controller:\n    def __init__(self, params, ts):\n        pass\n\n"
+                   "    def update(self, t, state, ref):\n        return 120.0, 60.0\n")
+    flown = {}
+    for who in ("alice_good", "carol_saturates"):
+        r = run("simulate", "--controller", ctl, "--duration", "1", "--json",
+                "--dynamics", CLASS / who / "lab3" / "dynamics.py")
+        assert r.exit_code == 0, r.stdout + r.stderr
+        flown[who] = json.loads(r.stdout)["your_model"]["largest_difference_deg"]
+    assert max(flown["alice_good"].values()) < 1e-9
+    assert flown["carol_saturates"]["phi"] > 1.0  # 120 − 60 PWM of roll torque instead of 100 − 60

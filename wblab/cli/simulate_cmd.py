@@ -97,11 +97,10 @@ def simulate(
     traj = run(ctrl, p, **flight)
     yours = None
     if dynamics is not None:
-        from wblab.grade.models.calls import model_accelerations, open_student_file
-        from wblab.plant import Plant
+        from wblab.grade.models.calls import open_student_file, student_plant
 
         with open_student_file(dynamics, f"dynamics:{model}", (f"f_{model}",), p, "--dynamics") as session:
-            plant = Plant(p, model, substeps, accelerations=model_accelerations(session, model, p, "--dynamics"))
+            plant = student_plant(session, model, p, substeps, "--dynamics")
             again, _ = make_controller(controller, p_ctrl, ts, gains, derivative,
                                        parse_gain_overrides(list(gain or [])))
             yours = run(again, p, plant=plant, **flight)

@@ -59,13 +59,37 @@ exec "$python" -m wblab grade --prairielearn --prairielearn-root "$root" \\
     --rubric "$root/tests/rubric/"{rubric} --results-dir "$root/wblab-results"
 """
 
+# What the student uploads, by the rubric's kind: (the sentence, required names, optional patterns).
+UPLOADS = {
+    "controller": ("Upload your controller: a Python file that defines <code>class Controller</code> "
+                   "(helper modules beside it are fine), or one MathScript <code>.m</code> file with "
+                   "its <code>gains.toml</code>. It is flown on the reference whirlybird.",
+                   "", "*.py, *.m, gains.toml"),
+    "kinematics": ("Upload your <code>kinematics.py</code>: it defines <code>rotate(points, phi, "
+                   "theta, psi)</code> and <code>key_points(phi, theta, psi, params)</code> (helper "
+                   "modules beside it are fine). They are called at sampled poses.", "", "*.py"),
+    "dynamics": ("Upload your <code>dynamics.py</code>: it defines <code>{signature}</code> (helper "
+                 "modules beside it are fine). It is called at sampled states and flown with no "
+                 "input to check its energy.", "", "*.py"),
+    "answers": ("Upload your <code>answers.toml</code> (<code>wblab answers template --lab 4</code> "
+                "writes one with every key and no values).", "answers.toml", ""),
+}
+
+
+def upload_text(rub) -> tuple[str, str, str]:
+    """What a student of this rubric uploads: the sentence, required names, optional patterns."""
+    from wblab.grade.discovery.finder import target_of
+
+    text, names, patterns = UPLOADS.get(rub.kind, UPLOADS["controller"])
+    if rub.kind == "dynamics":
+        text = text.format(signature=target_of(rub.submission_kind).defines.removeprefix("defines "))
+    return text, names, patterns
+
+
 QUESTION_HTML = """<pl-question-panel>
   <p>{title}</p>
-  <p>Upload your controller: a Python file that defines <code>class Controller</code> (helper
-  modules beside it are fine), or one MathScript <code>.m</code> file with its
-  <code>gains.toml</code>. It is flown on the reference whirlybird and scored on {n} checks
-  ({points:g} points).</p>
-  <pl-file-upload file-names="" optional-file-patterns="*.py, *.m, gains.toml"></pl-file-upload>
+  <p>{upload} It is scored on {n} checks ({points:g} points).</p>
+  <pl-file-upload file-names="{names}" optional-file-patterns="{patterns}"></pl-file-upload>
 </pl-question-panel>
 
 <pl-submission-panel>
@@ -122,8 +146,10 @@ def build_question(rubric_path: Path, out: Path) -> list[str]:
     (out / "info.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
     from html import escape
 
+    upload, names, patterns = upload_text(rub)
     (out / "question.html").write_text(QUESTION_HTML.format(
-        title=escape(rub.name), n=len(rub.checks), points=rub.max_score), encoding="utf-8")
+        title=escape(rub.name), upload=upload, n=len(rub.checks), points=rub.max_score, names=names,
+        patterns=patterns), encoding="utf-8")
     run = out / "tests" / "run.sh"
     run.write_text(RUN_SH.format(rubric=shlex.quote(files[0][0])), encoding="utf-8")
     run.chmod(0o755)

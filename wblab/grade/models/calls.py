@@ -71,11 +71,26 @@ def open_student_file(path: Path, kind: str, conventions: tuple[str, ...], param
         yield session
 
 
+def student_plant(session, model: str, p: Params, substeps: int, flag: str):
+    """A :class:`wblab.plant.Plant` that integrates the student's own f with the plant's RK4 and
+    stops. Lab 3's f is given the PWM as commanded, not clipped: limiting it to [0, 100] is part of
+    the model the student wrote (Lab 3 item 4), so a model that forgets it flies differently."""
+    from wblab.plant import Plant
+
+    class StudentPlant(Plant):
+        def forces(self, u_l: float, u_r: float) -> tuple[float, float]:
+            if model == "full":
+                return self.params.km * u_l, self.params.km * u_r
+            return super().forces(u_l, u_r)  # Lab 2's f takes F and τ: the motors clip first
+
+    return StudentPlant(p, model, substeps, accelerations=model_accelerations(session, model, p, flag))
+
+
 def model_accelerations(session, model: str, p: Params, flag: str):
     """The accelerations of a student's f as a :class:`wblab.plant.Plant` integrates them:
-    ``accel(p, x, f_l, f_r) -> (φ̈, θ̈, ψ̈)``, one sandbox round trip per RK4 stage. The plant
-    has already clipped the PWM and applied k_m; Lab 3's f is given the PWM back (f / k_m), Lab
-    2's the force and torque (F = f_l + f_r, τ = d(f_l − f_r))."""
+    ``accel(p, x, f_l, f_r) -> (φ̈, θ̈, ψ̈)``, one sandbox round trip per RK4 stage. Lab 3's f is
+    given the PWM back (f / k_m, as commanded: :func:`student_plant`), Lab 2's the force and
+    torque (F = f_l + f_r, τ = d(f_l − f_r))."""
     from wblab.grade.sandbox.verdict import SubmissionFailed
 
     conv = f"f_{model}"
