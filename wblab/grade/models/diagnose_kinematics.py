@@ -4,14 +4,16 @@ and for the key points also the rotors swapped and the counterweight on the head
 
 A student's function is compared with each wrong model, and with each pair of them, on all the
 sampled poses (``diagnosis.match_whole_model``). The counterweight rolling with the head is not a
-mistake and needs no entry: Rx(φ) leaves the rod's axis, where the counterweight sits, in place.
+mistake and has no entry: Rx(φ) leaves the rod's axis, where it sits, in place. With a wrong R it
+does matter, so each wrong rotation is tried with the rod's points placed either way.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import permutations
+from typing import Callable
 
 import numpy as np
 
@@ -35,6 +37,24 @@ _MATRIX = {"x": "[[1, 0, 0], [0, cos φ, −sin φ], [0, sin φ, cos φ]]",
            "z": "[[cos ψ, −sin ψ, 0], [sin ψ, cos ψ, 0], [0, 0, 1]]"}
 
 
+Elementary = Callable[[str, float], np.ndarray]
+
+
+def elementary_rotations(angles: np.ndarray) -> Elementary:
+    """A function (letter, multiplier) → the elementary rotation of each pose, (N, 3, 3), about
+    that axis by multiplier × its angle; each computed once, as the candidates share them."""
+    angles = np.asarray(angles, dtype=float)
+    cache: dict[tuple[str, float], np.ndarray] = {}
+
+    def get(letter: str, multiplier: float) -> np.ndarray:
+        if (letter, multiplier) not in cache:
+            rot, i, _, _ = _FACTORS[letter]
+            cache[(letter, multiplier)] = np.array([rot(multiplier * a) for a in angles[:, i]])
+        return cache[(letter, multiplier)]
+
+    return get
+
+
 @dataclass(frozen=True)
 class Rotation:
     """How a ``rotate`` (or the rotation inside a ``key_points``) turns body points into world
@@ -48,30 +68,34 @@ class Rotation:
     sign_theta: float = 1.0
     sign_psi: float = 1.0
 
-    def matrices(self, angles: np.ndarray) -> np.ndarray:
-        """R for each pose, (N, 3, 3), from the rows (φ, θ, ψ) of ``angles``."""
+    def matrices(self, elementary: Elementary, roll: bool = True) -> np.ndarray:
+        """R for each pose, (N, 3, 3); with ``roll`` False, R at φ = 0 (the arm's rotation:
+        the Rx factor is the identity)."""
         signs = (self.sign_phi, self.sign_theta, self.sign_psi)
-        out = []
-        for pose in np.asarray(angles, dtype=float):
-            r = np.eye(3)
-            for letter in self.order:
-                rot, i, _, _ = _FACTORS[letter]
-                r = r @ rot(signs[i] * self.scale * pose[i])
-            out.append(r.T if self.transpose else r)
-        return np.array(out)
+        r = None
+        for letter in self.order:
+            if letter == "x" and not roll:
+                continue
+            m = elementary(letter, signs[_FACTORS[letter][1]] * self.scale)
+            r = m if r is None else r @ m
+        return np.swapaxes(r, 1, 2) if self.transpose else r
 
 
 @dataclass(frozen=True)
 class KeyPoints(Rotation):
     """How a ``key_points`` places Figure 1.7's points: its rotation (the inherited fields), whether
-    it has the rotors the wrong way round, and whether the counterweight sits at +ℓ2 (the head's
-    side). Being a :class:`Rotation` itself, it takes every rotation mistake as it is."""
+    it has the rotors the wrong way round, whether the counterweight sits at +ℓ2 (the head's side),
+    and which of the rod's points it places by the arm's rotation, R at φ = 0, rather than by R
+    (the head then carries the rotors, at head + R·(0, ∓d, 0), as the guide's drawing does). With
+    the right R the three ways agree, since Rx(φ) leaves the rod's axis in place; with a wrong R
+    they do not, and a student may have written any of them."""
 
     rotors_swapped: bool = False
     counterweight_ahead: bool = False
+    arm_points: tuple[str, ...] = ()
 
     def body(self, p: Params) -> np.ndarray:
-        """The body-frame points this model rotates, columns in ``reference.KEY_POINTS`` order."""
+        """The body-frame points, columns in ``reference.KEY_POINTS`` order."""
         pts = reference.body_key_points(p)
         if self.rotors_swapped:
             pts = pts[:, [0, 2, 1, 3]]
@@ -79,6 +103,25 @@ class KeyPoints(Rotation):
             pts = pts.copy()
             pts[0, 3] = -pts[0, 3]
         return pts
+
+    def place(self, elementary: Elementary, p: Params) -> np.ndarray:
+        """The world-frame points of each pose, (N, 3, 4)."""
+        body = self.body(p)
+        r = self.matrices(elementary)
+        out = r @ body
+        if self.arm_points:
+            arm = self.matrices(elementary, roll=False)
+            out[:, :, 3] = arm @ body[:, 3]
+            if "head" in self.arm_points:
+                out[:, :, 0] = arm @ body[:, 0]
+                for j in (1, 2):
+                    out[:, :, j] = out[:, :, 0] + r @ (body[:, j] - body[:, 0])
+        return out
+
+
+# The ways a key_points may place the rod's points (see KeyPoints): each wrong rotation is tried
+# with each, under the same sentence.
+_ARM_POINTS = ((), ("counterweight",), ("head", "counterweight"))
 
 
 def _formula(order: str) -> str:
@@ -118,7 +161,8 @@ def rotation_mistakes(subject: str, equation: str) -> tuple[Mistake, ...]:
 
 _ROTATE_MISTAKES = rotation_mistakes("your rotate", "rotation")
 _KEY_POINT_MISTAKES = (
-    *rotation_mistakes("your key points' rotation", "key_points"),
+    *(replace(m, change={**m.change, "arm_points": arm})
+      for m in rotation_mistakes("your key points' rotation", "key_points") for arm in _ARM_POINTS),
     Mistake("rotors_swapped", {"rotors_swapped": True}, ("key_points",),
             "your left and right rotors are swapped: the left rotor is at −d along body j "
             "(j points to the right), the right rotor at +d"),
@@ -141,14 +185,10 @@ def diagnose_rotation(angles: np.ndarray, points: np.ndarray, student: np.ndarra
     if not np.all(np.isfinite(student)):
         return []
 
-    def evaluate(rot: Rotation) -> np.ndarray:
-        return rot.matrices(angles) @ points
-
+    elementary = elementary_rotations(angles)
     ref = np.array([reference.rotate(points, *pose) for pose in angles])
-    floor = block_floor(ref, [slice(i, i + 1) for i in range(points.shape[1])], axis=2)
-    if close(student, ref, floor):
-        return []
-    return match_whole_model(student, ref, floor, Rotation(), _ROTATE_MISTAKES, evaluate) or []
+    return _diagnose(student, ref, Rotation(), _ROTATE_MISTAKES,
+                     lambda rot: rot.matrices(elementary) @ points)
 
 
 def diagnose_key_points(angles: np.ndarray, student: dict[str, np.ndarray], p: Params) -> list[Diagnosis]:
@@ -159,21 +199,25 @@ def diagnose_key_points(angles: np.ndarray, student: dict[str, np.ndarray], p: P
     missing = [n for n in reference.KEY_POINTS if n not in student]
     if missing:
         raise ValueError(f"student has no {', '.join(missing)}; expected {reference.KEY_POINTS}")
+    for name in reference.KEY_POINTS:
+        if np.shape(student[name]) != (len(angles), 3):
+            raise ValueError(f"student's {name} is {np.shape(student[name])}; expected ({len(angles)}, 3)")
     got = np.stack([np.asarray(student[n], dtype=float) for n in reference.KEY_POINTS], axis=2)
-    if got.shape != (len(angles), 3, len(reference.KEY_POINTS)):
-        raise ValueError(f"student's key points are {got.shape[:2]} each; expected ({len(angles)}, 3)")
     if not np.all(np.isfinite(got)):
         return []
-
-    def evaluate(model: KeyPoints) -> np.ndarray:
-        return model.matrices(angles) @ model.body(p)
-
+    elementary = elementary_rotations(angles)
     ref = np.array([np.column_stack([reference.key_points(*pose, p)[n] for n in reference.KEY_POINTS])
                     for pose in angles])
+    return _diagnose(got, ref, KeyPoints(), _KEY_POINT_MISTAKES,
+                     lambda model: model.place(elementary, p))
+
+
+def _diagnose(student, ref, base, mistakes, evaluate) -> list[Diagnosis]:
+    """Points (N, 3, P) against the reference's, each point on its own scale."""
     floor = block_floor(ref, [slice(i, i + 1) for i in range(ref.shape[2])], axis=2)
-    if close(got, ref, floor):
+    if close(student, ref, floor):
         return []
-    return match_whole_model(got, ref, floor, KeyPoints(), _KEY_POINT_MISTAKES, evaluate) or []
+    return match_whole_model(student, ref, floor, base, mistakes, evaluate) or []
 
 
 def _as_arrays(*xs):

@@ -3,8 +3,8 @@ a library of known wrong models (the "whole-model candidates"), alone or two at 
 
 A wrong model is the reference's own description (a frozen dataclass, e.g. which rotation order,
 whether the motors are swapped) with some fields changed; a :class:`Mistake` is one such change
-and the sentence that tells a student about it. Two mistakes combine when they change different
-fields. The kinematics and dynamics diagnoses (``diagnose_kinematics``, ``diagnose_dynamics``) each
+and the sentence that tells a student about it. Two mistakes combine when they do not set one
+field to two values. The kinematics and dynamics diagnoses (``diagnose_kinematics``, ``diagnose_dynamics``) each
 bring their description, their mistakes and the function that evaluates a description.
 """
 
@@ -92,11 +92,13 @@ def match_whole_model(
     outputs equal on every sample (:func:`close`), while differing from the reference.
 
     ``base`` is the reference's description, ``evaluate`` turns a description into outputs shaped
-    like ``student`` (None when it cannot be evaluated on these samples). Returns the diagnoses
-    of the one combination that matches; ``[]`` if several do (the samples cannot tell them apart,
-    so none is claimed); ``None`` if none does. A pair is tried only when no single mistake matches,
-    and only if its outputs differ from each of its parts' alone (else one part is invisible on
-    these samples and claiming it would have no support).
+    like ``student`` (None when it cannot be evaluated on these samples). Two mistakes combine if
+    they set no field to different values. Returns the diagnoses of the combination that matches
+    (several that say the same sentences count as one: variants of one mistake); ``[]`` if
+    combinations that say different things match (the samples cannot tell them apart, so none is
+    claimed); ``None`` if none does. A pair is tried only when no single mistake matches, and only
+    if its outputs differ from each of its parts' alone (else one part is invisible on these
+    samples and claiming it would have no support).
     """
     error = weighted_norm(student - reference, floor)
     singles = {(m,): evaluate(_describe(base, (m,))) for m in mistakes}
@@ -104,7 +106,7 @@ def match_whole_model(
     if not hits:
         pairs = {}
         for a, b in combinations(mistakes, 2):
-            if a.change.keys() & b.change.keys():
+            if any(a.change[k] != b.change[k] for k in a.change.keys() & b.change.keys()):
                 continue
             out = evaluate(_describe(base, (a, b)))
             if out is None or any(singles[(m,)] is not None and close(out, singles[(m,)], floor)
@@ -114,10 +116,16 @@ def match_whole_model(
         hits = _hits(student, error, floor, pairs)
     if not hits:
         return None
-    if len(hits) > 1:
+    # Variants of one mistake (the same sentences) may all match; different sentences may not.
+    said = {}
+    for combo, evidence in hits.items():
+        found = tuple(Diagnosis(eq, m.message, evidence) for m in combo for eq in m.equations)
+        key = frozenset((d.equation, d.message) for d in found)
+        if key not in said or evidence < said[key][0].evidence:
+            said[key] = found
+    if len(said) > 1:
         return []
-    (combo, evidence), = hits.items()
-    return [Diagnosis(eq, m.message, evidence) for m in combo for eq in m.equations]
+    return list(next(iter(said.values())))
 
 
 def _describe(base: Any, combo: tuple[Mistake, ...]) -> Any:
