@@ -170,3 +170,27 @@ def test_a_students_model_gets_the_pwm_as_commanded_so_its_own_limits_show(tmp_p
         flown[who] = json.loads(r.stdout)["your_model"]["largest_difference_deg"]
     assert max(flown["alice_good"].values()) < 1e-9
     assert flown["carol_saturates"]["phi"] > 1.0  # 120 − 60 PWM of roll torque instead of 100 − 60
+
+
+def test_a_group_grades_against_its_own_machine(tmp_path):
+    """grade --params: the k_m from the group's balance test (and any parameter of its file) is
+    the nominal machine: Lab 4's answers are then due at that machine's numbers, and the rubric
+    hash changes, so --resume never mixes the two."""
+    machine = tmp_path / "ours.toml"
+    base = tmp_path / "base.toml"
+    base.write_text("m1 = 0.95\n")  # a heavier head than Appendix A's 0.891 kg
+    r = run("params", "--km-from-pwm", "52,52", "--params", base, "-o", machine)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    alice = CLASS / "alice_good" / "lab4" / "answers.toml"
+    grade_ok(alice, "--rubric", "lab4", "--results-dir", tmp_path / "a", "-f", "json", "-o", tmp_path / "a.json")
+    grade_ok(alice, "--rubric", "lab4", "--params", machine, "--results-dir", tmp_path / "b",
+             "-f", "json", "-o", tmp_path / "b.json")
+    nominal, ours = (json.loads((tmp_path / f).read_text()) for f in ("a.json", "b.json"))
+    assert nominal["students"][0]["score"] == 100.0
+    failed = {c["name"] for c in ours["students"][0]["checks"] if not c["passed"]}
+    assert "equilibrium force F_e" in failed  # Alice answered for Appendix A's m1
+    assert nominal["rubric"]["hash"] != ours["rubric"]["hash"]
+    lab3 = ROOT / "labs" / "lab3" / "controller.py"  # told the group's k_m, it holds their machine level
+    grade_ok(lab3, "--rubric", "lab3", "--params", machine, "--results-dir", tmp_path / "c",
+             "-f", "json", "-o", tmp_path / "c.json")
+    assert json.loads((tmp_path / "c.json").read_text())["students"][0]["score"] == 50.0
