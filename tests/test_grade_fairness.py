@@ -263,3 +263,33 @@ def test_a_report_that_cannot_be_written_is_that_students_and_the_class_goes_on(
     assert bob.score == 55.0  # what was measured is kept, marked provisional
     saved = json.loads((tmp_path / "res" / "students" / "bob_underdamped.json").read_text())["result"]
     assert saved["infrastructure_error"] is True
+
+
+def test_labs_1_4_grades_do_not_depend_on_load_or_jobs(tmp_path, busy_machine):
+    """The same for a dynamics rubric: per-call CPU budgets, so an endless f is stopped at the
+    same CPU time however busy the machine, and every honest f scores the same."""
+    cls = tmp_path / "class"
+    for name in ("alice_good", "bob_underdamped", "carol_saturates"):
+        shutil.copytree(ROOT / "submissions" / name, cls / name)
+    shutil.copytree(HOSTILE / "f_loop", cls / "loops")
+    shutil.copytree(HOSTILE / "f_sleep", cls / "sleeps")
+    text = (ROOT / "rubrics" / "lab3-dynamics.toml").read_text()
+    rubric_file = tmp_path / "lab3-dynamics.toml"
+    rubric_file.write_text(text.replace("[[scenario]]", "[limits]\ncpu_per_call = 0.002\n"
+                                        "idle_seconds = 2.0\n\n[[scenario]]", 1))
+    rubric = load_rubric(rubric_file)
+    subs = discover([cls], rubric.submission_kind)
+    for p in busy_machine:
+        os.kill(p.pid, 19)  # SIGSTOP: the idle run first
+    idle, _ = grade_class(subs, rubric, jobs=2)
+    for p in busy_machine:
+        os.kill(p.pid, 18)  # SIGCONT
+    loaded1, _ = grade_class(subs, rubric, jobs=1)
+    loaded6, _ = grade_class(subs, rubric, jobs=6)
+    a, b, c = _outcomes(idle), _outcomes(loaded1), _outcomes(loaded6)
+    assert a == b == c
+    assert a["alice_good"][:2] == (100.0, "ok") and a["carol_saturates"][:2] == (90.0, "ok")
+    assert a["loops"][:2] == (0.0, "timeout") and a["sleeps"][1] == "timeout"
+    loops = next(s for s in loaded6.students if s.id == "loops")
+    assert "per call" in loops.message, loops.message
+    assert not any(s.infrastructure_error for s in loaded6.students)
