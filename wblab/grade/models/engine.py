@@ -30,9 +30,6 @@ def convention_of(rubric, metric: str) -> str:
     return f"f_{rubric.model}" if conv == "f" else _CONVENTION[conv]
 
 
-_values = calls.values
-
-
 def _energy_drift(session, rubric, scen: SampleSet, what: str) -> measure.Measured:
     """Fly every sampled state of ``scen`` with zero input by classical RK4 on the student's own
     f (all flights in one round trip per RK4 stage) and return the largest relative change of
@@ -47,7 +44,7 @@ def _energy_drift(session, rubric, scen: SampleSet, what: str) -> measure.Measur
     worst = np.zeros(len(x))
 
     def f(state):
-        return _values(session, conv, np.hstack([state, zeros]), what)
+        return calls.values(session, conv, np.hstack([state, zeros]), what)
 
     for _ in range(steps):
         k1 = f(x)
@@ -105,7 +102,7 @@ def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResul
     for conv in conventions:
         label = "poses" if conv in ("rotate", "key_points") else "states"
         what = f"{n} {label} of '{scen.name}'"
-        student = _values(session, conv, measure.call_rows(scen, conv), what)
+        student = calls.values(session, conv, measure.call_rows(scen, conv), what)
         reference = measure.reference_values(kind, rubric.model, rubric.controller_params, scen, conv)
         mine = [c for c in checks if convention_of(rubric, c.metric) == conv]
         measured = {c.name: measure.sampled_error(c, scen, student, reference)
