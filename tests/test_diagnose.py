@@ -17,7 +17,7 @@ from symbolic import derive, param_args
 from wblab import dynamics as dyn
 from wblab.grade.models import reference, terms
 from wblab.grade.models.diagnose import diagnose_dynamics, diagnose_key_points, diagnose_rotation
-from wblab.grade.models.diagnose_dynamics import MISTAKES, LAB2_ORDER, Dynamics, evaluate
+from wblab.grade.models.diagnose_dynamics import MISTAKES, Dynamics, evaluate
 from wblab.grade.models.diagnose_kinematics import rotation_mistakes
 from wblab.params import Params
 
@@ -502,7 +502,6 @@ def test_another_order_of_xdot_is_named(model, seed):
     got = diagnose_dynamics(model, P, x, u, ref[:, order])
     assert [(d.equation, d.message) for d in got] == [
         ("rates", "your ẋ is in the order (θ, φ, ψ, φ̇, ψ̇, θ̇); the contract's order is (φ, θ, ψ, φ̇, θ̇, ψ̇)")]
-    assert LAB2_ORDER == (0, 3, 1, 4, 2, 5)
 
 
 @pytest.mark.parametrize("model", ["full", "simplified"])

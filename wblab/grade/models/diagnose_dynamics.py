@@ -62,7 +62,8 @@ class Dynamics:
 
 
 def order_message(order) -> str:
-    """"your ẋ is in the order (…)", naming each entry by the state it is the derivative of."""
+    """The sentence for an ẋ in another order: each entry named by the state it is the derivative
+    of, ``order[j]`` being the index (contract order) of the state whose derivative ẋ[j] holds."""
     names = ", ".join(_STATE[i] for i in order)
     lab2 = " (the guide's Lab 2 order)" if tuple(order) == LAB2_ORDER else ""
     return (f"your ẋ is in the order ({names}){lab2}; the contract's order is "

@@ -57,7 +57,7 @@ def fit_row(model: str, row: str, delta: np.ndarray, v: Vars, p: Params) -> Diag
         return None
     fits = []
     for entry, true in _library(model, row, p):
-        s = entry.shape(v, p) * np.ones_like(delta)
+        s = np.broadcast_to(entry.shape(v, p), delta.shape)  # a shape may be a constant
         ss = float(s @ s)
         if ss == 0.0 or np.count_nonzero(np.abs(s) >= SUPPORT_LEVEL * np.sqrt(ss)) < MIN_SUPPORT:
             continue
@@ -75,8 +75,8 @@ def _library(model: str, row: str, p: Params) -> list[tuple[Term | Slip, float]]
     own = TERMS[model][row]
     out = [(t, t.coefficient(p)) for t in own]
     labels = {t.label for t in own}
-    for other, terms in TERMS[model].items():
-        for t in terms if other != row else ():
+    for other, row_terms in TERMS[model].items():
+        for t in row_terms if other != row else ():
             if t.label not in labels:
                 labels.add(t.label)
                 out.append((t, 0.0))
