@@ -630,18 +630,22 @@ def test_wrong_dynamics_outside_the_library_get_nothing(model, seed, k, which):
         assert diagnose_dynamics(model, P, x, u, student) == []
 
 
-def test_shapes_collinear_over_the_samples_are_not_claimed():
-    """With θ = 0 and θ̇ = ψ̇ on every sample, the roll row's θ̇²·sinφ·cosφ and ψ̇²·sinφ·cosφ·cos²θ
-    are the same numbers: an error of that shape cannot be pinned on either."""
-    x = _states(4)
-    x[:, 1], x[:, 4] = 0.0, x[:, 5]
-    u = _inputs("full", 4)
+def _flip_roll_dth2(x, u):
     t = terms.term("full", "roll.dth2_sc")
-    student = _with_row_errors("full", x, u, {"roll": -2.0 * t.coefficient(P) * t.shape(_vars("full", x, u), P)})
-    assert diagnose_dynamics("full", P, x, u, student) == []
-    x2 = _states(4)  # the same error, on samples that tell the two apart
-    student = _with_row_errors("full", x2, u, {"roll": -2.0 * t.coefficient(P) * t.shape(_vars("full", x2, u), P)})
-    assert [d.equation for d in diagnose_dynamics("full", P, x2, u, student)] == ["roll"]
+    return _with_row_errors("full", x, u, {"roll": -2.0 * t.coefficient(P) * t.shape(_vars("full", x, u), P)})
+
+
+@pytest.mark.parametrize("pitch", [0.0, 0.01])
+def test_shapes_collinear_over_the_samples_are_not_claimed(pitch):
+    """With θ̇ = ψ̇ on every sample and θ = 0 (or within 0.01 of it), the roll row's
+    θ̇²·sinφ·cosφ and ψ̇²·sinφ·cosφ·cos²θ are the same numbers (or within ~3e-5 of the angle
+    between them): an error of that shape cannot be pinned on either."""
+    x, u = _states(4), _inputs("full", 4)
+    x[:, 1] = pitch * np.random.default_rng(1).uniform(-1.0, 1.0, len(x))
+    x[:, 4] = x[:, 5]
+    assert diagnose_dynamics("full", P, x, u, _flip_roll_dth2(x, u)) == []
+    x = _states(4)  # the same error, on samples that tell the two apart
+    assert [d.equation for d in diagnose_dynamics("full", P, x, u, _flip_roll_dth2(x, u))] == ["roll"]
 
 
 def test_a_shape_seen_on_two_samples_is_not_claimed():
@@ -661,11 +665,16 @@ def test_rotations_the_samples_cannot_tell_apart_are_not_claimed():
     assert diagnose_rotation(poses, pts, student) == []
 
 
-def test_an_error_at_round_off_level_is_not_diagnosed():
+def test_a_negligible_error_is_not_claimed():
+    """A gravity coefficient off by 1e-7 of itself (ẋ off by more than round-off, but the row by
+    less than NEGLIGIBLE of its terms) is below what a diagnosis is worth; off by 1e-3, it is named."""
     x, u = _states(1), _inputs("full", 1)
     t = terms.term("full", "pitch.gravity")
-    student = _with_row_errors("full", x, u, {"pitch": 1e-12 * t.shape(_vars("full", x, u), P)})
-    assert diagnose_dynamics("full", P, x, u, student) == []
+    v = _vars("full", x, u)
+    for eps, want in ((1e-7, []), (1e-3, ["your pitch equation's gravity (m1ℓ1 − m2ℓ2)g·cosθ term has "
+                                          "the wrong factor (1.001 × the right one)"])):
+        student = _with_row_errors("full", x, u, {"pitch": eps * t.coefficient(P) * t.shape(v, P)})
+        assert [d.message for d in diagnose_dynamics("full", P, x, u, student)] == want
 
 
 # --- what the functions take --------------------------------------------------------------------
