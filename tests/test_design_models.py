@@ -98,3 +98,49 @@ def test_printed_jacobian_and_differences_agree_with_the_sympy_model(theta_e):
     assert lin.max_coupling == pytest.approx(coupling, abs=1e-6)
     if theta_e != 0:  # away from level the lateral model (θ = 0) really differs, and says so
         assert lin.max_difference > 1e-2
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 5), st.integers(0, 2**32 - 1))
+def test_the_closed_form_transfer_function_is_python_controls(n, seed):
+    """state_space_tf (Faddeev–LeVerrier) against python-control's ss2tf on random systems: the
+    same response at every frequency tried."""
+    import control
+
+    from wblab.design_models import state_space_tf
+
+    rng = np.random.default_rng(seed)
+    A, B, C = rng.normal(size=(n, n)), rng.normal(size=(n, 1)), rng.normal(size=(1, n))
+    ours = state_space_tf(A, B, C)
+    theirs = control.ss2tf(control.ss(A, B, C, 0))
+    for w in (0.1, 0.7, 3.0, 20.0):
+        s = complex(0.05, w)  # off the axis: away from any pole on it
+        assert complex(ours(s)) == pytest.approx(complex(theirs(s)), rel=1e-7, abs=1e-9)
+
+
+@pytest.mark.parametrize("theta_e", [-30.0, 0.0, 10.0, 45.0])
+def test_linearize_prints_python_controls_transfer_functions(theta_e):
+    """The numbers `wblab linearize --json` prints are python-control's route (ss2tf, minreal)
+    with its round-off terms (|c| < 1e-9) left out."""
+    import control
+
+    from wblab.cli.linearize_cmd import _tf_dict
+
+    lin = linearize(P, np.radians(theta_e))
+    lat_tf = control.ss2tf(control.ss(lin.lat.A, lin.lat.B, lin.lat.C, np.zeros((2, 1))))
+    route = {"theta/F_tilde": control.ss2tf(control.ss(lin.lon.A, lin.lon.B, lin.lon.C, 0)),
+             "phi/tau": control.minreal(lat_tf[0, 0], verbose=False),
+             "psi/tau": control.minreal(lat_tf[1, 0], verbose=False),
+             "psi/phi": control.tf([lin.lat.A[3, 0]], [1, 0, 0])}
+
+    def clean(c):
+        c = [v for v in np.asarray(c, float)]
+        while len(c) > 1 and abs(c[0]) < 1e-9:
+            c = c[1:]
+        return [0.0 if abs(v) < 1e-9 else v for v in c]
+
+    ours = transfer_functions(lin)
+    for name, tf in route.items():
+        got = _tf_dict(ours[name])
+        assert got["num"] == pytest.approx(clean(tf.num[0][0]), rel=1e-12), name
+        assert got["den"] == pytest.approx(clean(tf.den[0][0]), rel=1e-12, abs=1e-12), name

@@ -126,17 +126,53 @@ def linearize(p: Params, theta_e: float = 0.0) -> Linearization:
     return Linearization(theta_e, p.F_e(theta_e), lon, lat, A_full, B_full, float(diff), float(coupling))
 
 
-def transfer_functions(lin: Linearization) -> dict[str, object]:
-    """Transfer functions of the design models through python-control (eqs. 4.6, 4.13, 4.14)."""
-    import control
+@dataclass(frozen=True)
+class TransferFunction:
+    """A single-input single-output num(s)/den(s); coefficients highest power first."""
 
-    lon = control.ss2tf(control.ss(lin.lon.A, lin.lon.B, lin.lon.C, 0))
-    lat = control.ss(lin.lat.A, lin.lat.B, lin.lat.C, np.zeros((2, 1)))
-    lat_tf = control.ss2tf(lat)
+    num: np.ndarray
+    den: np.ndarray
+
+    def __call__(self, s):
+        """G(s), e.g. the frequency response at s = jω."""
+        return np.polyval(self.num, s) / np.polyval(self.den, s)
+
+
+def _trimmed(c: np.ndarray) -> np.ndarray:
+    """Leading exact zeros dropped (a lower degree), and −0.0 written as 0.0."""
+    nz = np.flatnonzero(c)
+    return (c[nz[0]:] if len(nz) else c[-1:]) + 0.0
+
+
+def state_space_tf(A, B, C) -> TransferFunction:
+    """C (sI − A)⁻¹ B by the Faddeev–LeVerrier recursion: (sI − A)⁻¹ = Σ_k M_k s^(n−k) / p(s),
+    with M_1 = I, M_k = A M_(k−1) + c_(n−k+1) I and c_(n−k) = −tr(A M_k)/k. On the design models'
+    sparse matrices every product with a structural zero is an exact 0.0, so the coefficients
+    come out exact (no round-off terms, unlike a route through eigenvalues), and the common roots
+    at s = 0 (the cascade's) cancel exactly. Tested against python-control's ss2tf and minreal."""
+    A, B, C = (np.asarray(m, dtype=float) for m in (A, B, C))
+    n = A.shape[0]
+    den = [1.0]
+    num = []
+    M = np.zeros_like(A)
+    for k in range(1, n + 1):
+        M = A @ M + den[-1] * np.eye(n)
+        num.append(float((C @ M @ B).item()))
+        den.append(-float(np.trace(A @ M)) / k)
+    num_c, den_c = _trimmed(np.array(num)), np.array(den) + 0.0
+    while len(num_c) > 1 and num_c[-1] == 0.0 and den_c[-1] == 0.0:  # a root at 0 in both
+        num_c, den_c = num_c[:-1], den_c[:-1]
+    return TransferFunction(num_c, den_c)
+
+
+def transfer_functions(lin: Linearization) -> dict[str, TransferFunction]:
+    """Transfer functions of the design models (eqs. 4.6, 4.13, 4.14), in closed form with numpy
+    (python-control, which takes a second to import, is the tests' independent route)."""
+    lat = lin.lat
     return {
-        "theta/F_tilde": lon,
-        "phi/tau": control.minreal(lat_tf[0, 0], verbose=False),
-        "psi/tau": control.minreal(lat_tf[1, 0], verbose=False),
+        "theta/F_tilde": state_space_tf(lin.lon.A, lin.lon.B, lin.lon.C),
+        "phi/tau": state_space_tf(lat.A, lat.B, lat.C[0:1]),
+        "psi/tau": state_space_tf(lat.A, lat.B, lat.C[1:2]),
         # The cascade of Figure 4.1: ψ driven by φ through b_ψ/s².
-        "psi/phi": control.tf([lin.lat.A[3, 0]], [1, 0, 0]),
+        "psi/phi": TransferFunction(np.array([float(lat.A[3, 0])]), np.array([1.0, 0.0, 0.0])),
     }

@@ -71,7 +71,7 @@ def _matrix_text(name: str, m) -> str:
 
 
 def _tf_dict(tf) -> dict:
-    return {"num": [float(v) for v in tf.num[0][0]], "den": [float(v) for v in tf.den[0][0]]}
+    return {"num": [float(v) for v in tf.num], "den": [float(v) for v in tf.den]}
 
 
 def _poly_text(c) -> str:
