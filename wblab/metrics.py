@@ -479,9 +479,9 @@ def _unit_step_response(wn: float, zeta: float) -> Callable[[np.ndarray | float]
 
 
 def _root(f: Callable[[float], float], a: float, b: float) -> float:
-    from scipy.optimize import brentq
+    from wblab.roots import brentq  # scipy's algorithm, without scipy.optimize's import
 
-    return float(brentq(f, a, b, xtol=1e-14, rtol=1e-13, maxiter=200))
+    return brentq(f, a, b, xtol=1e-14, rtol=1e-13, maxiter=200)
 
 
 def _bracket_up(f: Callable[[float], float], level: float, t0: float) -> float:

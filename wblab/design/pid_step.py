@@ -111,9 +111,9 @@ class _Response:
 
 
 def _brent(f, a: float, b: float) -> float:
-    from scipy.optimize import brentq
+    from wblab.roots import brentq  # scipy's algorithm, without scipy.optimize's import
 
-    return float(brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+    return brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
 
 
 def pid_step(b: float, kp: float, kd: float, ki: float) -> PIDStep:
