@@ -5,7 +5,7 @@ state and the references, its PWM is held over the period, and the plant moves o
 from __future__ import annotations
 
 import math
-from typing import Protocol, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -84,6 +84,7 @@ def simulate(
     name: str = "controller",
     seed: int = 0,
     plant: Plant | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Trajectory:
     """Fly ``controller`` on the plant for ``duration`` seconds at loop period ``ts``.
 
@@ -92,6 +93,7 @@ def simulate(
     ``noise`` adds Gaussian encoder noise; a controller with ``needs_imu`` (a MathScript node)
     also gets the IMU through ``observe_imu`` before each ``update``. ``seed`` seeds both.
     ``plant`` flies another plant of ``params`` (a student's own model) instead of the reference.
+    ``progress(done, total)`` is called every 1/200 of the loop periods (a long run's bar).
     """
     if not (duration > 0 and math.isfinite(duration)):
         raise WblabError(f"--duration: expected a positive number of seconds, got {duration!r}")
@@ -119,7 +121,10 @@ def simulate(
     cmds = np.empty((n, 2))
     refs = np.empty((n, 2))
     update = controller.update
+    every = max(1, n // 200) if progress is not None else n + 1
     for k in range(n):
+        if k % every == 0 and progress is not None:
+            progress(k, n)
         t = float(t_arr[k])
         ref = (theta_ref(t), psi_ref(t))
         seen = sensors.encoders(x)

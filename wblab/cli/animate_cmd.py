@@ -140,21 +140,12 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float,
 def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0, yours=None) -> int:
     """Write ``traj`` as a GIF/MP4 with a progress bar on stderr (also used by ``simulate
     --animate``); returns the number of frames. Prints nothing on stdout (``--json`` stays JSON)."""
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
+    from wblab.cli.common import progress_bar
     from wblab.viz.animate import animate_trajectory
 
     # On stderr, like any progress meter, and only on a terminal: a log or a pipe gets just the
-    # one "wrote" line. Transient, so the bar is gone once the file is written.
-    err = Console(stderr=True)
-    with Progress("writing frames", BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                  console=err, transient=True, disable=not err.is_terminal) as bar:
-        task = bar.add_task("frames", total=None)
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
+    # one "wrote" line.
+    with progress_bar("writing frames") as progress:
         n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress, yours=yours)
     return n
 

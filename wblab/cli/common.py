@@ -5,6 +5,7 @@ Nothing here imports numpy, scipy, control or matplotlib: ``wblab --help`` must 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import math
@@ -137,3 +138,21 @@ def console():
     from rich.console import Console
 
     return Console(highlight=False)
+
+
+@contextlib.contextmanager
+def progress_bar(label: str, enabled: bool = True):
+    """A progress bar on stderr, only on a terminal (a log or a pipe gets nothing), gone once the
+    work is done; yields ``progress(done, total)`` to call as the work goes."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    err = Console(stderr=True)
+    with Progress(label, BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=err,
+                  transient=True, disable=not (enabled and err.is_terminal)) as bar:
+        task = bar.add_task(label, total=None)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        yield progress

@@ -94,7 +94,13 @@ def simulate(
                      f"{'it' if len(unset) == 1 else 'them'}: 0 is used")
     flight = dict(duration=duration, ts=ts, x0=parse_x0(x0), theta_ref=th_sig, psi_ref=psi_sig,
                   model=model, substeps=substeps, name=name, noise=spec, seed=seed)
-    traj = run(ctrl, p, **flight)
+    from wblab.cli.common import progress_bar
+
+    periods = duration / ts
+    # A bar only where one is worth having: about 2 s of flight or more (≈ 12 µs per period here,
+    # and about 0.3 ms per period for a student's model, which crosses to its sandbox each stage).
+    with progress_bar("flying", enabled=periods * substeps > 150_000) as bar:
+        traj = run(ctrl, p, progress=bar, **flight)
     yours = None
     if dynamics is not None:
         from wblab.grade.models.calls import open_student_file, student_plant
@@ -103,7 +109,8 @@ def simulate(
             plant = student_plant(session, model, p, substeps, "--dynamics")
             again, _ = make_controller(controller, p_ctrl, ts, gains, derivative,
                                        parse_gain_overrides(list(gain or [])))
-            yours = run(again, p, plant=plant, **flight)
+            with progress_bar("flying your model", enabled=periods * substeps > 6_000) as bar:
+                yours = run(again, p, plant=plant, progress=bar, **flight)
     if out:
         traj.write_csv(out)
     if plot:
