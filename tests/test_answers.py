@@ -357,8 +357,8 @@ def test_known_mistakes_are_named():
     a = _REF["A_lat"].copy()
     a[3, 0] *= 1.034
     assert score_answer(a, _REF["A_lat"], b, 0.5, key="A_lat")[1:] == (
-        0.0, pytest.approx(0.034), "A_lat: entry (4, 1) is off by 3.4 % of the matrix's largest "
-                                   "entry (bound 1 %)")
+        0.0, pytest.approx(0.034), "A_lat: entry (4, 1) is off by 2 to 10 times the bound (bound 1 % "
+                                   "of the matrix's largest entry)")
 
 
 def test_unanswered_wrong_shape_and_nonfinite_score_zero():
@@ -443,3 +443,15 @@ def test_help_lists_answers():
     assert "answers" in run("--help").stdout
     sub = " ".join(run("answers", "--help").stdout.split())
     assert "template" in sub and "check" in sub
+
+
+def test_a_message_never_gives_the_error_back_exactly():
+    """"off by 4.3 %" of a wrong 5.0 would give 5.0/(1 − 0.043) at the next try: a band does not."""
+    e = _REF["F_e"]
+    msgs = {score_answer(e * (1 + d), e, 0.005, None, key="F_e")[3] for d in (0.03, 0.043, 0.047)}
+    assert msgs == {"F_e is off by 2 to 10 times the bound (bound 0.5 %)"}
+    assert score_answer(e * 1.007, e, 0.005, None, key="F_e")[3] == (
+        "F_e is off by more than the bound but less than twice it (bound 0.5 %)")
+    assert score_answer(e * 1.2, e, 0.005, None, key="F_e")[3] == (
+        "F_e is off by more than 10 times the bound (bound 0.5 %)")
+    assert score_answer(e * 1.001, e, 0.005, None, key="F_e")[3] == "F_e is within the bound (bound 0.5 %)"

@@ -693,3 +693,16 @@ def test_non_numbers_get_no_diagnosis_and_wrong_shapes_are_refused():
         diagnose_rotation(poses, pts, np.zeros((len(poses), 3)))
     with pytest.raises(ValueError, match="counterweight"):
         diagnose_key_points(poses, {"head": np.zeros((len(poses), 3))}, P)
+
+
+@pytest.mark.parametrize("model", ["full", "simplified"])
+@prop
+@given(seed=seeds)
+def test_a_rate_returned_as_zero_is_said_to_be_zero(model, seed):
+    """Lab 2's θ̈ is 0 everywhere: an ẋ[1] of 0 is "0", never "θ̈" (the numbers cannot tell)."""
+    x, u = _states(seed), _inputs(model, seed)
+    student = _reference(model, x, u)
+    student[:, 1] = 0.0
+    got = diagnose_dynamics(model, P, x, u, student)
+    assert [(d.equation, d.message) for d in got] == [
+        ("rates", "your ẋ[1] is 0; ẋ[0:3] must be the state's rates (φ̇, θ̇, ψ̇) = state[3:6]")]

@@ -61,7 +61,7 @@ def test_lab2_scores_each_equation_apart_and_a_raise_is_that_students_verdict(gr
     assert "your roll torque has the wrong sign, as if the motors were swapped" in failed["roll equation (2.7)"]
     # Bob handed in Lab 3's f only: not graded as Lab 2's, and told why
     bob = graded["lab2"]["bob_underdamped"]
-    assert bob["verdict"] == "no_submission" and "the other lab's" in bob["message"], bob["message"]
+    assert bob["verdict"] == "no_submission" and "f(state, pwm, params), Lab 3's" in bob["message"], bob["message"]
     assert erin["verdict"] == "exception"
     msg = _failed(erin)["roll equation (2.7)"]
     assert "dynamics.py:" in msg and "ValueError" in msg and "roll beyond 45 degrees" in msg
@@ -72,13 +72,17 @@ def test_lab2_scores_each_equation_apart_and_a_raise_is_that_students_verdict(gr
 
 def test_lab3_finds_the_guides_c2_sign_and_the_missing_pwm_limits(graded):
     bob, carol = graded["lab3-dynamics"]["bob_underdamped"], graded["lab3-dynamics"]["carol_saturates"]
-    pitch = _failed(bob)["pitch acceleration"]
+    failed = _failed(bob)
+    pitch = failed["pitch acceleration"]
     assert "is the guide's printed −2φ̇θ̇(J_z − J_y)s_φc_φ, a sign typo" in pitch, pitch
-    assert not _failed(bob).get("roll acceleration")
-    assert "energy conserved with the motors off" in _failed(bob)
+    # each equation is scored on its own row: the pitch row's typo costs the pitch check, the
+    # energy it breaks, and nothing that Bob got right (his yaw row, his PWM limits)
+    assert set(failed) == {"pitch acceleration", "ẋ where the flights start",
+                           "energy conserved with the motors off"}, set(failed)
+    assert bob["score"] == 60.0
     assert set(_failed(carol)) == {"PWM limited to [0, 100]"}
     msg = _failed(carol)["PWM limited to [0, 100]"]
-    assert msg.count("does not limit the PWM commands to [0, 100]") == 1, msg
+    assert msg.count("it does not limit u_l and u_r to [0, 100] itself") == 1, msg
     assert carol["score"] == 90.0
 
 
@@ -87,7 +91,8 @@ def test_lab4_names_the_wrong_entry_and_never_the_expected_value(graded):
     failed = _failed(dave)
     assert failed["equilibrium force F_e"] == "F_e has the wrong sign"
     assert "degrees for radians" in failed["b_ψ (eq. 4.14)"]
-    assert "entry (4, 1)" in failed["A_lat (eq. 4.10)"] and "5.99" not in failed["A_lat (eq. 4.10)"]
+    assert failed["A_lat (eq. 4.10)"] == ("A_lat: entry (4, 1) is off by 2 to 10 times the bound "
+                                          "(bound 0.5 % of the matrix's largest entry)")
     assert dave["score"] == 55.0
     assert graded["lab4"]["erin_raises"]["verdict"] == "no_submission"
     # a .m's gains.toml is never taken for answers
@@ -194,3 +199,32 @@ def test_a_group_grades_against_its_own_machine(tmp_path):
     grade_ok(lab3, "--rubric", "lab3", "--params", machine, "--results-dir", tmp_path / "c",
              "-f", "json", "-o", tmp_path / "c.json")
     assert json.loads((tmp_path / "c.json").read_text())["students"][0]["score"] == 50.0
+
+
+def test_a_do_nothing_f_scores_nothing_and_gaming_the_flights_gains_nothing(tmp_path):
+    """An f returning zeros never moves, so its "own energy" never changes and it clips nothing;
+    the bundled rubrics' 0-point guards take those points away, and an f that returns zeros only
+    where the energy flights fly (PWM 0, |φ| < 46°) loses them instead of gaining them."""
+    zero = tmp_path / "zero"
+    zero.mkdir()
+    (zero / "dynamics.py").write_text("import numpy as np\n\ndef f(state, pwm, params):\n"
+                                      "    return np.zeros(6)\n")
+    lab2 = tmp_path / "zero2"
+    lab2.mkdir()
+    (lab2 / "dynamics.py").write_text("def f(state, force, torque, params):\n    return [0.0] * 6\n")
+    guide = (CLASS / "bob_underdamped" / "lab3" / "dynamics.py").read_text()
+    game = tmp_path / "game"
+    game.mkdir()
+    (game / "dynamics.py").write_text(guide.replace(
+        "    P = params\n",
+        "    P = params\n    if pwm[0] == 0 and pwm[1] == 0 and abs(state[0]) < 0.8:\n"
+        "        return np.zeros(6)\n", 1))
+    scores = {}
+    for name, folder, rubric in (("zero", zero, "lab3-dynamics"), ("zero2", lab2, "lab2"),
+                                 ("game", game, "lab3-dynamics"),
+                                 ("bob", CLASS / "bob_underdamped" / "lab3", "lab3-dynamics")):
+        out = tmp_path / f"{name}.json"
+        grade_ok(folder, "--rubric", rubric, "--results-dir", tmp_path / f"r-{name}", "-f", "json", "-o", out)
+        scores[name] = json.loads(out.read_text())["students"][0]["score"]
+    assert scores["zero"] == scores["zero2"] == 0.0
+    assert scores["game"] <= scores["bob"], scores

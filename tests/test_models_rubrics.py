@@ -57,7 +57,7 @@ points = 10
     ("force = [0, 1]", "roll", "", "scenario[0].force: unknown key"),
     ("phi = [10, -10]", "roll", "", "scenario[0].phi: expected low ≤ high"),
     ("samples = 3000", "roll", "", "scenario[0].samples: expected an integer 0–2000"),
-    ("", "rotation", "", "check[0].metric: expected one of rates, roll, pitch, yaw, accelerations, energy"),
+    ("", "rotation", "", "check[0].metric: expected one of rates, roll, pitch, yaw, accelerations, clipping, energy"),
     ("", "roll", 'point = "head"', "check[0].point: only key_points checks name a point"),
     ("pwm = 0\nphi = [-1, 1]\ntheta=[-1,1]\npsi=[-1,1]\nphi_dot=[-1,1]\ntheta_dot=[-1,1]\npsi_dot=[-1,1]\nsamples = 0\ncorners = false",
      "roll", "", "scenario[0].samples: no samples and no corners"),
@@ -178,6 +178,12 @@ def test_every_entry_is_accounted_for_on_a_labs_1_4_rubric(tmp_path):
     assert "several kinematics files (a.py, b.py each defines rotate or key_points)" in subs["dan"].problem
     assert [n.entry for n in found.not_graded] == ["notes.txt"]
     assert "a .py file" in found.not_graded[0].reason
+
+
+def test_clipping_is_lab_3s(tmp_path):
+    text = DYN.format(scenario="", metric="clipping", check="").replace('model = "full"', 'model = "simplified"')
+    with pytest.raises(WblabError, match="check\\[0\\].metric: clipping is Lab 3's"):
+        load_rubric(_rubric(tmp_path, text))
 
 
 def test_a_class_of_answers_files(tmp_path):

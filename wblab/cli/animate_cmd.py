@@ -110,7 +110,8 @@ def _your_key_points(path: Path, p, poses):
     poses = np.asarray(poses, dtype=float)
     with open_student_file(path, "kinematics", ("key_points",), p, "--kinematics") as session:
         try:
-            got = values(session, "key_points", poses, f"{len(poses)} poses").reshape(len(poses), 4, 3)
+            what = "the pose" if len(poses) == 1 else f"{len(poses)} poses"
+            got = values(session, "key_points", poses, what).reshape(len(poses), 4, 3)
         except CallFailed as exc:
             raise StudentCodeError(f"--kinematics {path}: {exc.kind}: {exc.message}") from None
     want = np.array([np.stack(list(ref.key_points(*pose, p).values())) for pose in poses])

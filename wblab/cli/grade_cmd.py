@@ -59,7 +59,13 @@ def grade(
     from wblab.params import load_params
 
     rubric = resolve(rubric)
-    rub = load_rubric(rubric, params=load_params(params_file) if params_file is not None else None)
+    machine = None
+    if params_file is not None:
+        try:
+            machine = load_params(params_file)
+        except WblabError as exc:
+            raise WblabError(f"--params: {exc}") from None
+    rub = load_rubric(rubric, params=machine)
     if resume and report_dir is not None:
         raise WblabError("--resume and --report-dir: the per-student pictures need every flight, "
                          "so nothing could be skipped; run --report-dir without --resume")

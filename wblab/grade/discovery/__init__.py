@@ -138,7 +138,9 @@ def _class_entries(folder: Path, kind: str, found: list, skipped: list[NotGraded
                 found.append((e.name, e.name, Path(e.path)))
         elif stat.S_ISREG(st.st_mode):
             suffix = Path(e.name).suffix.lower()
-            if suffix in (".py", ".m") or (suffix == ".toml" and kind == "answers"):
+            if suffix == ".toml" and kind == "answers" and e.name.lower() == "gains.toml":
+                skipped.append(NotGraded(label, "a .m controller's gains (Lab 7), not answers"))
+            elif suffix in (".py", ".m") or (suffix == ".toml" and kind == "answers"):
                 found.append((Path(e.name).stem, e.name, Path(e.path)))
             elif suffix == ".zip":
                 from wblab.grade.lms import zip_entry

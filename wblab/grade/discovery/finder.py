@@ -277,11 +277,34 @@ def _nothing_message(s: _Scan, where: str, target: Target) -> str:
                      f"{_names(s.named)}")
     other = [f for f in s.defining if f not in s.matching]
     if target.arity is not None and other:
-        extra.append(f"{_names(other)} {'defines' if len(other) == 1 else 'define'} f with another "
-                     "signature: the other lab's")
-    nothing = (NOTHING if target is TARGETS["controller"] else
-               f"no {target.file_name} and no other .py file that {target.defines}")
+        extra.append(f"{_names(other)} {'defines' if len(other) == 1 else 'define'} "
+                     f"{other_lab(target)}")
+        nothing = f"no .py file {target.defines}"
+    else:
+        nothing = (NOTHING if target is TARGETS["controller"] else
+                   f"no {target.file_name} and no other .py file that {target.defines}")
     return f"{nothing} {where}" + (f" ({'; '.join(extra)})" if extra else "")
+
+
+def other_lab(target: Target) -> str:
+    """The other lab's f, as a message says it: "f(state, force, torque, params), Lab 2's"."""
+    lab = {4: "Lab 2's", 3: "Lab 3's"}
+    arity, sig = next(v for v in SIGNATURES.values() if v[0] != target.arity)
+    return f"{sig}, {lab[arity]}"
+
+
+def _wrong_signature(path: Path, st: os.stat_result, target: Target) -> str | None:
+    """Why a single .py given for a dynamics rubric is the other lab's f, or None."""
+    try:
+        defined = parse_module(read_regular(path, MAX_PARSE, st))[0]
+    except Unreadable:
+        return None
+    if not defined or not set(defined) & target.names:
+        return None
+    if any(defined.get(n) == target.arity for n in target.names):
+        return None
+    return (f"{path.name} defines {other_lab(target)}; this rubric grades "
+            f"{target.defines.removeprefix('defines ')}")
 
 
 def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest: str,
@@ -366,7 +389,7 @@ def find_submission(sid: str, path: Path, kind: str = "any", *, source: str | No
         digest = _listing_hash(listing)
         out = _folder_submission(sid, path, listing, kind, digest, source, where)
     else:
-        out = _file_submission(sid, path, st, source)
+        out = _file_submission(sid, path, st, source, kind)
     if meta:
         from dataclasses import replace
 
@@ -374,7 +397,8 @@ def find_submission(sid: str, path: Path, kind: str = "any", *, source: str | No
     return out
 
 
-def _file_submission(sid: str, path: Path, st: os.stat_result, source: str) -> Submission:
+def _file_submission(sid: str, path: Path, st: os.stat_result, source: str,
+                     kind: str = "any") -> Submission:
     from wblab.grade.discovery.safe_io import describe_lstat
 
     why = describe_lstat(st)
@@ -389,6 +413,10 @@ def _file_submission(sid: str, path: Path, st: os.stat_result, source: str) -> S
     if suffix == ".toml":
         return Submission(sid, path, "answers", digest, source=source)
     if suffix == ".py":
+        target = target_of(kind)
+        wrong = _wrong_signature(path, st, target) if target.arity is not None else None
+        if wrong:
+            return Submission(sid, path, "", digest, wrong, source=source)
         return Submission(sid, path, "python", digest, source=source)
     if suffix == ".m":
         listed = Listed(path.name, path, st)

@@ -294,13 +294,14 @@ def _read_key(key: AnswerKey, v: Any) -> tuple[str, Any]:
 _TINY = 1e-12
 
 
-def _pct(x: float) -> str:
-    v = 100.0 * x
-    if v < 10:
-        return f"{v:.2g} %"
-    if v < 1e6:
-        return f"{v:.0f} %"
-    return "over a million %"
+def _band(measured: float, bound: float) -> str:
+    """How far off, in bands of the bound, never the exact error: an exact "off by 4.3 %" of a
+    wrong 5.0 gives the right answer, 5.0/(1 − 0.043), at the next submission."""
+    if measured <= 2.0 * bound:
+        return "by more than the bound but less than twice it"
+    if measured <= 10.0 * bound:
+        return "by 2 to 10 times the bound"
+    return "by more than 10 times the bound"
 
 
 def score_answer(given: Any, expected: Any, bound: float, partial: float | None,
@@ -315,9 +316,9 @@ def score_answer(given: Any, expected: Any, bound: float, partial: float | None,
     expected matrix (none in Lab 4) would compare absolutely, through the tiny floor.
     Credit is :func:`linear_credit` with ``bound`` (a fraction: 0.01 is 1 %) and ``partial``,
     the rule of the controller checks. ``given`` None is "not answered", 0 points; a wrong shape
-    is 0 points. The message names the worst entry and how far off it is, and never the expected
-    value (a student would copy it): "A_lat: entry (4, 1) is off by 3.4 % of the matrix's largest
-    entry (bound 1 %)", "b_psi is off by a factor of 57.3 (180/π): degrees for radians?",
+    is 0 points. The message names the worst entry and how far off it is in bands of the bound,
+    never the exact error or the expected value (a student would work it back or copy it): "A_lat:
+    entry (4, 1) is off by 2 to 10 times the bound (bound 1 % of the matrix's largest entry)", "b_psi is off by a factor of 57.3 (180/π): degrees for radians?",
     "F_e has the wrong sign".
     """
     if given is None:
@@ -344,11 +345,11 @@ def score_answer(given: Any, expected: Any, bound: float, partial: float | None,
         return False, 0.0, None, f"{key} is off by far more than the bound ({bound_text})"
     passed, frac = linear_credit("max", bound, partial, measured)
     if passed:
-        return True, frac, measured, f"{key} matches to {_pct(measured)} ({bound_text})"
+        return True, frac, measured, f"{key} is within the bound ({bound_text})"
     label = f"{key}: entry {_cell(*k)}" if matrix else key
     of = " of the matrix's largest entry" if matrix else ""
     message = (_diagnosis(key, label, g, e, k, scale, bound)
-               or f"{label} is off by {_pct(measured)}{of} ({bound_text})")
+               or f"{label} is off {_band(measured, bound)} ({bound_text}{of})")
     return False, frac, measured, message
 
 

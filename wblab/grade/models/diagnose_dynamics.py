@@ -211,8 +211,11 @@ def _quantities(states, ref, floor) -> list[tuple[str, np.ndarray, float]]:
     return out
 
 
-def _same_as(column, quantities) -> list[int]:
-    return [i for i, (_, q, fl) in enumerate(quantities) if close(column, q, fl)]
+def _same_as(column, quantities, zero_counts: bool = True) -> list[int]:
+    """The quantities ``column`` equals. Without ``zero_counts`` one that is 0 on every sample
+    (Lab 2's θ̈) is left out: a message cannot tell it from a plain 0."""
+    return [i for i, (_, q, fl) in enumerate(quantities)
+            if (zero_counts or np.any(q != 0.0)) and close(column, q, fl)]
 
 
 def _reordered(student, states, ref, floor) -> Diagnosis | None:
@@ -239,8 +242,12 @@ def _rates(student, states, ref, floor) -> list[Diagnosis]:
     for j in range(3):
         if close(student[:, j], states[:, 3 + j], floor[0, j]):
             continue
-        same = _same_as(student[:, j], quantities)
-        if len(same) == 1:
+        same = _same_as(student[:, j], quantities, zero_counts=False)
+        if not np.any(student[:, j] != 0.0):  # a plain 0 is said as it is
+            named.append(f"ẋ[{j}] is 0")
+            wrong.append(np.zeros(len(student)))
+            right.append(student[:, j] - states[:, 3 + j])
+        elif len(same) == 1:
             named.append(f"ẋ[{j}] is {quantities[same[0]][0]}")
             wrong.append(student[:, j] - quantities[same[0]][1])
             right.append(student[:, j] - states[:, 3 + j])

@@ -105,8 +105,15 @@ def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResul
         student = calls.values(session, conv, measure.call_rows(scen, conv), what)
         reference = measure.reference_values(kind, rubric.model, rubric.controller_params, scen, conv)
         mine = [c for c in checks if convention_of(rubric, c.metric) == conv]
-        measured = {c.name: measure.sampled_error(c, scen, student, reference)
-                    for c in mine if c.metric != "energy"}
+        measured = {c.name: measure.sampled_error(c, scen, student, reference, rubric.model,
+                                                  rubric.controller_params)
+                    for c in mine if c.metric not in ("energy", "clipping")}
+        if any(c.metric == "clipping" for c in mine):
+            own = calls.values(session, conv, measure.clipped_rows(scen),
+                               f"{n} states of '{scen.name}' with the PWM limited to [0, 100]")
+            for c in mine:
+                if c.metric == "clipping":
+                    measured[c.name] = measure.clipping_error(student, own, reference)
         if any(c.metric == "energy" for c in mine):
             flights = f"{n} flights of '{scen.name}' with zero input"
             for c in mine:
@@ -146,6 +153,8 @@ def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, st
         return ([unscored(c, given.file_problem) for c in rubric.checks],
                 [(scen.name, given.file_problem, "syntax_error")], None)
     expected = answers.reference_answers(rubric.controller_params, scen.theta_e)
+    keys = [c.key for c in rubric.checks]
+    missing = [k for k in dict.fromkeys(keys) if k not in given.values]
     results = []
     for c in rubric.checks:
         base = dict(name=c.name, scenario=c.scenario, max_score=c.points, bound=c.bound,
@@ -158,7 +167,11 @@ def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, st
             given.values.get(c.key), expected[c.key], c.bound, c.partial, key=c.key)
         results.append(CheckResult(score=round(c.points * frac, 6), passed=passed, measured=measured,
                                    message=message, **base))
-    return apply_requirements(rubric.checks, results), [], given.note
+    note = given.note
+    if missing:  # said in the message, beside "the answers file was read"
+        said = f"not answered or not usable: {', '.join(missing)}"
+        note = f"{said}; {note}" if note else said
+    return apply_requirements(rubric.checks, results), [], note
 
 
 def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
@@ -181,7 +194,7 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
         checks, failed = _function_results(sub, rubric, isolation,
                                            limits if limits is not None else from_rubric(rubric.limits), info)
     verdict, message = failure_verdict(failed, "every function answered every call"
-                                       if rubric.kind != "answers" else "every answer was read")
+                                       if rubric.kind != "answers" else "the answers file was read")
     if notes:
         message += f" (note: {'; '.join(notes)})"
     result = StudentResult(

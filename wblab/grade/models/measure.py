@@ -21,7 +21,6 @@ from wblab.grade.models.schema import INPUTS, MODEL_METRICS, ModelCheck, SampleS
 from wblab.grade.results import CheckResult
 from wblab.params import Params
 
-_EQUATION = {"roll": (3,), "pitch": (4,), "yaw": (5,), "accelerations": (3, 4, 5)}
 _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ", "phi_dot": "φ̇", "theta_dot": "θ̇", "psi_dot": "ψ̇",
            "force": "F", "torque": "τ", "u_l": "u_l", "u_r": "u_r"}
 
@@ -63,8 +62,10 @@ def _worst(err: np.ndarray) -> tuple[float, int]:
     return float(err[i]), i
 
 
-def sampled_error(check: ModelCheck, scen: SampleSet, student: np.ndarray, reference: np.ndarray) -> Measured:
-    """The largest relative error of the check's output over the scenario's rows."""
+def sampled_error(check: ModelCheck, scen: SampleSet, student: np.ndarray, reference: np.ndarray,
+                  model: str | None = None, p: Params | None = None) -> Measured:
+    """The largest relative error of the check's output over the scenario's rows (``model`` and
+    ``p``: the dynamics rubric's, for the equations' rows)."""
     n = len(scen.rows)
     if check.metric == "rotation":
         s, r = student.reshape(n, 3, -1), reference.reshape(n, 3, -1)
@@ -79,9 +80,56 @@ def sampled_error(check: ModelCheck, scen: SampleSet, student: np.ndarray, refer
         rates = scen.rows[:, 3:6]
         scale = max(float(np.max(np.abs(rates))), 1.0)
         return Measured(*_worst(np.max(np.abs(student[:, 0:3] - rates), axis=1) / scale))
-    cols = list(_EQUATION[check.metric])
-    scale = max(float(np.max(np.abs(reference[:, cols]))), 1.0)
-    return Measured(*_worst(np.max(np.abs(student[:, cols] - reference[:, cols]), axis=1) / scale))
+    if check.metric == "clipping":
+        raise AssertionError("clipping is measured by clipping_error, on two batches")
+    return Measured(*_worst(np.max(row_errors(model, p, scen, student, reference)[:, _ROWS[check.metric]],
+                                   axis=1)))
+
+
+_ROWS = {"roll": [0], "pitch": [1], "yaw": [2], "accelerations": [0, 1, 2]}
+
+
+def row_errors(model: str, p: Params, scen: SampleSet, student: np.ndarray,
+               reference: np.ndarray) -> np.ndarray:
+    """Each equation's own error at each sample (N, 3): δb = M(q)·(q̈_student − q̈_reference), the
+    error in the row of M q̈ = Q − c − ∂P/∂q (eq. 3.3; eqs. 2.7–2.8 for Lab 2) where the mistake
+    is, relative to the size of that row's terms (Σ |term|, at least its inertia × 1 rad/s²).
+    Scored on q̈ instead, one wrong term of the pitch row would fail the yaw check too, through
+    M's coupling. Lab 2 has no pitch row (θ̈ = 0): its θ̈ is compared as it is, in rad/s²."""
+    from wblab.grade.models import terms
+
+    states, inputs = scen.rows[:, :6], scen.rows[:, 6:8]
+    if model == "full":
+        u = np.clip(inputs, 0.0, 100.0)  # the motors, as the reference applies them
+        f_l, f_r = p.km * u[:, 0], p.km * u[:, 1]
+    else:
+        f_l, f_r = ref.split_force_torque(inputs[:, 0], inputs[:, 1], p)
+    v = terms.Vars.of(states, f_l, f_r, p)
+    m = terms.mass(model, states, v, p)
+    delta = np.abs(np.einsum("nij,nj->ni", m, student[:, 3:6] - reference[:, 3:6]))
+    out = np.empty_like(delta)
+    for i, row in enumerate(terms.ROWS):
+        if row not in terms.TERMS[model]:  # Lab 2's pitch: θ̈ itself
+            out[:, i] = delta[:, i] / max(float(np.max(np.abs(reference[:, 3 + i]))), 1.0)
+            continue
+        size = max(float(np.max(terms.row_size(model, row, v, p))), float(np.max(m[:, i, i])))
+        out[:, i] = delta[:, i] / size
+    return out
+
+
+def clipped_rows(scen: SampleSet) -> np.ndarray:
+    """The scenario's rows with both PWM commands limited to [0, 100] (Lab 3 item 4)."""
+    rows = scen.rows.copy()
+    rows[:, 6:8] = np.clip(rows[:, 6:8], 0.0, 100.0)
+    return rows
+
+
+def clipping_error(student: np.ndarray, student_clipped: np.ndarray, reference: np.ndarray) -> Measured:
+    """Whether the student's f limits the PWM itself: f(x, u) against their own f(x, clip(u)),
+    so that only what clipping changes is measured, whatever else is wrong with their model;
+    relative to the reference's largest acceleration (at least 1 rad/s²)."""
+    scale = max(float(np.max(np.abs(reference[:, 3:6]))), 1.0)
+    return Measured(*_worst(np.max(np.abs(student[:, 3:6] - student_clipped[:, 3:6]), axis=1) / scale))
 
 
 def where(scen: SampleSet, row: int, kind: str, model: str | None, states_only: bool = False) -> str:
@@ -131,6 +179,9 @@ def score(check: ModelCheck, measured: Measured, *, at: str = "", calls: int = 0
             msg += f" at {at}"
         if frac > 0:
             msg += f"; partial credit {100 * frac:.0f} %"
+        if check.metric == "clipping":  # what the metric compares is itself the diagnosis
+            msg += ("; your f(x, u) is not your f(x, clip(u)): it does not limit u_l and u_r to "
+                    "[0, 100] itself (Lab 3 item 4)")
         if diagnoses:
             msg += "; " + "; ".join(diagnoses)
     return CheckResult(score=round(check.points * frac, 6), passed=passed, measured=measured.value,

@@ -62,6 +62,7 @@ MODEL_METRICS: dict[str, tuple[str, str, str | None]] = {
     "pitch": ("dynamics", "pitch acceleration θ̈", "f"),
     "yaw": ("dynamics", "yaw acceleration ψ̈", "f"),
     "accelerations": ("dynamics", "accelerations (φ̈, θ̈, ψ̈)", "f"),
+    "clipping": ("dynamics", "PWM limited to [0, 100] by f itself", "f"),
     "energy": ("dynamics", "energy drift with zero input", "f"),
     "answer": ("answers", "answer", None),
 }
@@ -216,7 +217,8 @@ def _sample_set(w: Where, i: int, t, kind: str, model: str | None, seed: int) ->
     return SampleSet(name, tuple(c for c, *_ in inputs), rows, n, points, duration, ts)
 
 
-def _model_check(w: Where, i: int, t, kind: str, scenarios: dict, answers_name: str | None) -> ModelCheck:
+def _model_check(w: Where, i: int, t, kind: str, scenarios: dict, answers_name: str | None,
+                 model: str | None = None) -> ModelCheck:
     key = f"check[{i}]"
     t = table(w, key, t)
     no_unknown(w, key, t, _CHECK_KEYS - ({"scenario", "point"} if kind == "answers" else {"key"}))
@@ -245,6 +247,8 @@ def _model_check(w: Where, i: int, t, kind: str, scenarios: dict, answers_name: 
             raise w.err(f"{key}.point", "only key_points checks name a point")
         point = string(w, f"{key}.point", t["point"], KEY_POINTS)
         signal = point
+    if metric == "clipping" and model != "full":
+        raise w.err(f"{key}.metric", "clipping is Lab 3's: it needs model = \"full\" (f(state, pwm, params))")
     if metric == "energy" and scenarios[scen].duration is None:
         raise w.err(f"{key}.metric", f"energy needs scenario {scen!r} to give duration and ts "
                                      "(the length and step of its flights)")
@@ -304,7 +308,7 @@ def parse_model_rubric(w: Where, data: dict, head: dict, kind: str, seed: int,
     checks: list[ModelCheck] = []
     seen: set = set()
     for i, t in enumerate(check_list):
-        c = _model_check(w, i, t, kind, scenarios, answers_name)
+        c = _model_check(w, i, t, kind, scenarios, answers_name, model)
         if (c.scenario, c.name) in seen:
             raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
         seen.add((c.scenario, c.name))

@@ -215,11 +215,16 @@ def row_total(model: str, row: str, v: Vars, p: Params) -> np.ndarray:
     return sum(t.coefficient(p) * t.shape(v, p) for t in TERMS[model][row] if t.part_of is None)
 
 
+def row_size(model: str, row: str, v: Vars, p: Params) -> np.ndarray:
+    """How big the row's terms are at each sample: Σ |coefficient × shape| (N,), which a
+    (possibly cancelling) total would understate."""
+    return sum(np.abs(t.coefficient(p) * t.shape(v, p)) for t in TERMS[model][row] if t.part_of is None)
+
+
 def row_scale(model: str, row: str, v: Vars, p: Params) -> float:
-    """How big the row's terms are on these samples: ‖Σ |coefficient × shape|‖₂ over the samples.
-    Round-off in a student's row is relative to this, not to the (possibly cancelling) total."""
-    size = sum(np.abs(t.coefficient(p) * t.shape(v, p)) for t in TERMS[model][row] if t.part_of is None)
-    return float(np.linalg.norm(size))
+    """How big the row's terms are on these samples: ‖row_size‖₂ over the samples. Round-off in
+    a student's row is relative to this."""
+    return float(np.linalg.norm(row_size(model, row, v, p)))
 
 
 def mass(model: str, states: np.ndarray, v: Vars, p: Params) -> np.ndarray:
