@@ -228,3 +228,104 @@ def test_a_do_nothing_f_scores_nothing_and_gaming_the_flights_gains_nothing(tmp_
         scores[name] = json.loads(out.read_text())["students"][0]["score"]
     assert scores["zero"] == scores["zero2"] == 0.0
     assert scores["game"] <= scores["bob"], scores
+
+
+def _load(path: Path):
+    """A bundled (trusted) student file, imported here for an independent route."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"m{abs(hash(str(path)))}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _namespace():
+    import types
+
+    from wblab.params import Params
+
+    return types.SimpleNamespace(**Params().values())
+
+
+def test_the_energy_drift_the_grader_prints_is_scipys(graded):
+    """The grader's RK4 flights of Bob's own f (the guide's c₂ sign) against scipy's DOP853 flying
+    the same f from the same starting states: the same largest relative drift of K + P."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from wblab.dynamics import kinetic_energy, total_energy
+    from wblab.grade.rubric import load_rubric
+    from wblab.params import Params
+    from wblab.rubrics import resolve
+
+    p, ns = Params(), _namespace()
+    bob = _load(CLASS / "bob_underdamped" / "lab3" / "dynamics.py")
+    scen = load_rubric(resolve("lab3-dynamics")).scenario("free flights")
+    worst = 0.0
+    for x0 in scen.rows[:, :6]:
+        sol = solve_ivp(lambda t, x: bob.f(x, (0.0, 0.0), ns), (0.0, scen.duration), x0,
+                        method="DOP853", rtol=1e-12, atol=1e-12, t_eval=np.linspace(0, scen.duration, 101))
+        scale = kinetic_energy(p, tuple(x0)) + abs(p.m1 * p.l1 - p.m2 * p.l2) * p.g
+        e = [total_energy(p, tuple(x)) for x in sol.y.T]
+        worst = max(worst, max(abs(v - e[0]) for v in e) / scale)
+    check = next(c for c in graded["lab3-dynamics"]["bob_underdamped"]["checks"] if c["metric"] == "energy")
+    measured = float(check["message"].split("relative drift ")[1].split()[0])  # as printed
+    assert measured == pytest.approx(worst, rel=2e-3)
+    alice = next(c for c in graded["lab3-dynamics"]["alice_good"]["checks"] if c["metric"] == "energy")
+    assert alice["measured"] < 1e-6 and worst > 1e-3
+
+
+def test_the_key_point_distance_animate_prints_is_numpys(tmp_path):
+    """Carol converts radians to radians again: her points are the guide's rotation at the angles
+    × π/180, computed here with numpy from the guide's matrices."""
+    import math
+    import re
+
+    import numpy as np
+
+    from wblab.params import Params
+
+    p = Params()
+    r = run("animate", "--phi", "30", "--theta", "20", "--psi", "40", "--out", tmp_path / "c.png",
+            "--kinematics", CLASS / "carol_saturates" / "lab1" / "kinematics.py")
+    printed = float(re.search(r"reference's ([\d.]+) mm", r.stdout).group(1))
+
+    def R(phi, theta, psi):
+        cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                                  math.cos(psi), math.sin(psi))
+        rz = np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]])
+        ry = np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
+        rx = np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]])
+        return rz @ ry @ rx
+
+    body = np.array([[p.l1, p.l1, p.l1, -p.l2], [0, -p.d, p.d, 0], [0, 0, 0, 0]])
+    angles = np.radians([30.0, 20.0, 40.0])
+    d = np.linalg.norm(R(*angles) @ body - R(*np.radians(angles)) @ body, axis=0)
+    assert printed == pytest.approx(1000 * d.max(), rel=2e-3)  # printed to 3 digits
+    assert "left_rotor" in r.stdout and int(np.argmax(d)) == 1
+
+
+def test_the_difference_simulate_prints_is_scipys(tmp_path):
+    """simulate --dynamics flies Carol's unclipped f under a controller that commands (120, 60):
+    scipy's DOP853 flying her f and the reference's, with the same held commands, gives the same
+    largest roll difference."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from wblab.grade.models import reference as ref
+    from wblab.params import Params
+
+    ctl = tmp_path / "controller.py"
+    ctl.write_text("class Controller:\n    def __init__(self, params, ts):\n        pass\n\n"
+                   "    def update(self, t, state, ref):\n        return 120.0, 60.0\n")
+    r = run("simulate", "--controller", ctl, "--duration", "0.5", "--no-stops", "--json",
+            "--dynamics", CLASS / "carol_saturates" / "lab3" / "dynamics.py")
+    assert r.exit_code == 0, r.stdout + r.stderr
+    printed = json.loads(r.stdout)["your_model"]["largest_difference_deg"]["phi"]
+    carol, p, ns = _load(CLASS / "carol_saturates" / "lab3" / "dynamics.py"), Params(), _namespace()
+    t = np.linspace(0.0, 0.5, 51)
+    kw = dict(method="DOP853", rtol=1e-11, atol=1e-11, t_eval=t)
+    theirs = solve_ivp(lambda _, x: carol.f(x, (120.0, 60.0), ns), (0, 0.5), np.zeros(6), **kw).y
+    ours = solve_ivp(lambda _, x: ref.f_full(x, (120.0, 60.0), p), (0, 0.5), np.zeros(6), **kw).y
+    assert printed == pytest.approx(np.degrees(np.max(np.abs(theirs[0] - ours[0]))), rel=1e-4)

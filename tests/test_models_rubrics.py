@@ -107,7 +107,11 @@ def test_draws_are_inside_the_ranges_deterministic_and_end_with_every_corner(see
 
 
 def test_the_draws_come_from_the_rubric_and_the_scenario_never_the_student():
-    assert sample_seed(3, "general states") == sample_seed(3, "general states")
+    import hashlib
+
+    # the rule the docs state: sha256 of the rubric's seed and the scenario's name, nothing else
+    digest = hashlib.sha256(b"samples\x003\x00general states").digest()
+    assert sample_seed(3, "general states") == int.from_bytes(digest[:8], "little")
     assert len({sample_seed(3, "a"), sample_seed(3, "b"), sample_seed(4, "a")}) == 3
     r1 = load_rubric(resolve("lab3-dynamics"))
     r2 = load_rubric(resolve("lab3-dynamics"))

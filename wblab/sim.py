@@ -121,10 +121,13 @@ def simulate(
     cmds = np.empty((n, 2))
     refs = np.empty((n, 2))
     update = controller.update
-    every = max(1, n // 200) if progress is not None else n + 1
+    # one comparison a period on the hot path; without a bar, a tick that never comes
+    every = max(1, n // 200)
+    tick = 0 if progress is not None else n
     for k in range(n):
-        if k % every == 0 and progress is not None:
+        if k == tick:
             progress(k, n)
+            tick += every
         t = float(t_arr[k])
         ref = (theta_ref(t), psi_ref(t))
         seen = sensors.encoders(x)

@@ -20,7 +20,7 @@ from wblab.grade.checks import score_rubric
 from wblab.grade.results import StudentResult
 from wblab.grade.rubric import Rubric, Scenario
 from wblab.grade.submissions import Submission
-from wblab.grade.verdicts import failure_verdict, record_usage, refusal
+from wblab.grade.verdicts import failure_verdict, record_usage, refusal, student_result
 from wblab.plant import Plant, clip_pwm
 from wblab.sensors import SensorSpec, Sensors
 from wblab.trajectory import Trajectory
@@ -197,12 +197,5 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
                                        "ran to the end of every scenario")
     if sub.note:
         message += f" (note: {sub.note})"
-    result = StudentResult(
-        id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
-        verdict=verdict, message=message, checks=checks, kind=sub.kind,
-        isolation=info.get("isolation", ""), execution_time=round(time.monotonic() - t0, 3),
-        stdout=info.get("stdout", ""), stderr=info.get("stderr", ""), submission_hash=sub.hash,
-        infrastructure_error=verdict == "infrastructure", cpu_seconds=round(info.get("cpu_seconds", 0.0), 3),
-        machine_busy=bool(info.get("machine_busy")),
-    )
+    result = student_result(sub, rubric, checks, verdict, message, info, t0)
     return result, trajs

@@ -59,7 +59,8 @@ from typing import Any
 from wblab.errors import WblabError
 from wblab.grade.models.schema import MODEL_KINDS, parse_model_rubric
 from wblab.grade.results import VISIBILITIES
-from wblab.grade.rubric_fields import Where, no_unknown, number, params_file, string, table
+from wblab.grade.rubric_fields import (Where, named_scenarios, no_unknown, number, params_file, string,
+                                      table, unique_checks)
 from wblab.params import APPENDIX_A, Params, read_toml
 from wblab.signals import Signal, parse_signal
 
@@ -328,26 +329,10 @@ def _controller_rubric(w: Where, data: dict, head: dict, nominal: Params) -> tup
     ts = number(w, "rubric.ts", head.get("ts", 0.01), positive=True)
     if "controller_params" in head:
         nominal = params_file(w, "rubric.controller_params", head["controller_params"])
-    scen_list = data.get("scenario", [])
-    if not isinstance(scen_list, list) or not scen_list:
-        raise w.err("scenario", "expected at least one [[scenario]]")
-    scenarios: dict[str, Scenario] = {}
-    for i, t in enumerate(scen_list):
-        s = _scenario(w, i, t, nominal, ts, head.get("stops"))
-        if s.name in scenarios:
-            raise w.err(f"scenario[{i}].name", f"duplicate scenario name {s.name!r}")
-        scenarios[s.name] = s
-    check_list = data.get("check", [])
-    if not isinstance(check_list, list) or not check_list:
-        raise w.err("check", "expected at least one [[check]]")
-    checks, seen = [], set()
-    for i, t in enumerate(check_list):
-        c = _check(w, i, t, scenarios)
-        if (c.scenario, c.name) in seen:
-            raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
-        seen.add((c.scenario, c.name))
-        checks.append(c)
-    return nominal, tuple(scenarios.values()), tuple(checks)
+    scenarios = named_scenarios(w, data.get("scenario", []),
+                                lambda i, t: _scenario(w, i, t, nominal, ts, head.get("stops")))
+    checks = unique_checks(w, data.get("check", []), lambda i, t: _check(w, i, t, scenarios))
+    return nominal, tuple(scenarios.values()), checks
 
 
 def _check_requirements(w: Where, checks) -> None:

@@ -61,3 +61,30 @@ def params_file(w: Where, key: str, v: Any) -> Params:
         return load_params(target)
     except WblabError as exc:
         raise w.err(key, str(exc)) from None
+
+
+def named_scenarios(w: Where, items, parse, what: str = "") -> dict:
+    """``[[scenario]]`` tables parsed by ``parse(i, table)``, by their unique names (at least one)."""
+    if not isinstance(items, list) or not items:
+        raise w.err("scenario", f"expected at least one [[scenario]]{what}")
+    out: dict = {}
+    for i, t in enumerate(items):
+        s = parse(i, t)
+        if s.name in out:
+            raise w.err(f"scenario[{i}].name", f"duplicate scenario name {s.name!r}")
+        out[s.name] = s
+    return out
+
+
+def unique_checks(w: Where, items, parse) -> tuple:
+    """``[[check]]`` tables parsed by ``parse(i, table)``, unique by (scenario, name), at least one."""
+    if not isinstance(items, list) or not items:
+        raise w.err("check", "expected at least one [[check]]")
+    checks, seen = [], set()
+    for i, t in enumerate(items):
+        c = parse(i, t)
+        if (c.scenario, c.name) in seen:
+            raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
+        seen.add((c.scenario, c.name))
+        checks.append(c)
+    return tuple(checks)

@@ -58,3 +58,18 @@ def record_usage(info: dict, session) -> None:
     info["stderr"] = info.get("stderr", "") + session.stderr
     info["cpu_seconds"] = info.get("cpu_seconds", 0.0) + session.cpu_used
     info["machine_busy"] = info.get("machine_busy", False) or session.machine_busy
+
+
+def student_result(sub, rubric, checks, verdict: str, message: str, info: dict,
+                   t0: float) -> StudentResult:
+    """The record of a graded submission, whatever the rubric's kind: the score is the checks'
+    sum, and what the sandbox consumed and printed comes from ``info`` (:func:`record_usage`)."""
+    import time
+
+    return StudentResult(
+        id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
+        verdict=verdict, message=message, checks=checks, kind=sub.kind,
+        isolation=info.get("isolation", ""), execution_time=round(time.monotonic() - t0, 3),
+        stdout=info.get("stdout", ""), stderr=info.get("stderr", ""), submission_hash=sub.hash,
+        infrastructure_error=verdict == "infrastructure",
+        cpu_seconds=round(info.get("cpu_seconds", 0.0), 3), machine_busy=bool(info.get("machine_busy")))

@@ -53,6 +53,7 @@ class Submission:
     source: str = ""      # the student's entry as found (folder, file, or LMS name), for reports
     meta: tuple[tuple[str, str], ...] = ()  # LMS facts: name, user id, submission id, …
     infrastructure: bool = False  # ``problem`` is the grader's failure to read it, not the student's
+    other_lab: bool = False  # ``problem``: only the other lab's f is there (Lab 2's for Lab 3, …)
 
     @property
     def meta_dict(self) -> dict[str, str]:
@@ -303,8 +304,7 @@ def _wrong_signature(path: Path, st: os.stat_result, target: Target) -> str | No
         return None
     if any(defined.get(n) == target.arity for n in target.names):
         return None
-    return (f"{path.name} defines {other_lab(target)}; this rubric grades "
-            f"{target.defines.removeprefix('defines ')}")
+    return f"{path.name} defines {other_lab(target)}; expected {target.defines.removeprefix('defines ')}"
 
 
 def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest: str,
@@ -337,7 +337,8 @@ def _folder_submission(sid: str, root: Path, listing: Listing, kind: str, digest
         return sub(kind="", problem=f"both a Python controller ({py[0].rel}) and a .m file "
                                     f"({ms[0].rel}): submit one of them")
     if not py and not ms:
-        return sub(kind="", problem=_nothing_message(s, where, target))
+        return sub(kind="", problem=_nothing_message(s, where, target),
+                   other_lab=target.arity is not None and bool(s.defining))
     chosen = (py or ms)[0]
     rel = PurePosixPath(chosen.rel)
     folder = root.joinpath(*rel.parent.parts) if rel.parent.parts else root
@@ -416,7 +417,7 @@ def _file_submission(sid: str, path: Path, st: os.stat_result, source: str,
         target = target_of(kind)
         wrong = _wrong_signature(path, st, target) if target.arity is not None else None
         if wrong:
-            return Submission(sid, path, "", digest, wrong, source=source)
+            return Submission(sid, path, "", digest, wrong, source=source, other_lab=True)
         return Submission(sid, path, "python", digest, source=source)
     if suffix == ".m":
         listed = Listed(path.name, path, st)

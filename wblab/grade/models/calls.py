@@ -59,12 +59,11 @@ def open_student_file(path: Path, kind: str, conventions: tuple[str, ...], param
     path = Path(path)
     sub = find_submission(path.stem, path, kind, where=f"in {path}")
     if sub.problem:
-        problem = sub.problem
-        if "; this rubric grades" in problem:  # the other lab's f: say which --model flies it
-            hint = ("give --model simplified to fly Lab 2's model" if kind == "dynamics:full"
-                    else "leave out --model simplified to fly Lab 3's model")
-            problem = f"{problem.split('; this rubric grades')[0]}: {hint}"
-        raise WblabError(f"{flag} {path}: {problem}")
+        hint = ""
+        if sub.other_lab:  # say which --model flies the f that is there
+            hint = ("; give --model simplified to fly Lab 2's model" if kind == "dynamics:full"
+                    else "; leave out --model simplified to fly Lab 3's model")
+        raise WblabError(f"{flag} {path}: {sub.problem}{hint}")
     if sub.kind != "python":
         raise WblabError(f"{flag} {path}: expected a Python file ({'kinematics.py' if kind == 'kinematics' else 'dynamics.py'})")
     with FunctionSession(sub.path, conventions=conventions, params=params.values(),

@@ -18,16 +18,12 @@ from wblab.grade.models import calls, measure
 from wblab.grade.models import reference as ref
 from wblab.grade.models.schema import MODEL_METRICS, AnswerSet, SampleSet
 from wblab.grade.results import CheckResult, StudentResult
-from wblab.grade.verdicts import failure_verdict, record_usage, refusal
-
-# Which of the sandbox's calling conventions a metric calls.
-_CONVENTION = {"rotate": "rotate", "key_points": "key_points"}
-
+from wblab.grade.verdicts import failure_verdict, record_usage, refusal, student_result
 
 def convention_of(rubric, metric: str) -> str:
     """The sandbox convention a metric of ``rubric`` calls (``f_full`` or ``f_simplified`` for f)."""
     conv = MODEL_METRICS[metric][2]
-    return f"f_{rubric.model}" if conv == "f" else _CONVENTION[conv]
+    return f"f_{rubric.model}" if conv == "f" else conv
 
 
 def _energy_drift(session, rubric, scen: SampleSet, what: str) -> measure.Measured:
@@ -94,31 +90,34 @@ def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResul
     """Every check of one sampled scenario, in rubric order (raises calls.CallFailed)."""
     kind = rubric.kind
     results: dict[str, CheckResult] = {}
-    sampled = [c for c in checks if c.metric != "energy"]
-    # The energy check's message names the model's mistakes too: those come from one batch at
-    # the scenario's own samples.
-    conventions = list(dict.fromkeys(convention_of(rubric, c.metric) for c in checks))
+    by_convention: dict[str, list] = {}
+    for c in checks:
+        by_convention.setdefault(convention_of(rubric, c.metric), []).append(c)
     n = len(scen.rows)
-    for conv in conventions:
+    for conv, mine in by_convention.items():
+        # Every check of this function, the energy's too, is scored on one batch at the scenario's
+        # own samples: the mistakes a message names come from it.
         label = "poses" if conv in ("rotate", "key_points") else "states"
         what = f"{n} {label} of '{scen.name}'"
         student = calls.values(session, conv, measure.call_rows(scen, conv), what)
         reference = measure.reference_values(kind, rubric.model, rubric.controller_params, scen, conv)
-        mine = [c for c in checks if convention_of(rubric, c.metric) == conv]
-        measured = {c.name: measure.sampled_error(c, scen, student, reference, rubric.model,
-                                                  rubric.controller_params)
-                    for c in mine if c.metric not in ("energy", "clipping")}
-        if any(c.metric == "clipping" for c in mine):
-            own = calls.values(session, conv, measure.clipped_rows(scen),
-                               f"{n} states of '{scen.name}' with the PWM limited to [0, 100]")
-            for c in mine:
-                if c.metric == "clipping":
-                    measured[c.name] = measure.clipping_error(student, own, reference)
-        if any(c.metric == "energy" for c in mine):
-            flights = f"{n} flights of '{scen.name}' with zero input"
-            for c in mine:
-                if c.metric == "energy":
-                    measured[c.name] = _energy_drift(session, rubric, scen, flights)
+        metrics = {c.metric for c in mine}
+        # the second batch and the flights, once however many checks read them
+        clipped = (calls.values(session, conv, measure.clipped_rows(scen),
+                                f"{n} states of '{scen.name}' with the PWM limited to [0, 100]")
+                   if "clipping" in metrics else None)
+        drift = (_energy_drift(session, rubric, scen, f"{n} flights of '{scen.name}' with zero input")
+                 if "energy" in metrics else None)
+        rows = (measure.row_errors(rubric.model, rubric.controller_params, scen, student, reference)
+                if metrics & measure.ROW_METRICS else None)
+        measured = {}
+        for c in mine:
+            if c.metric == "energy":
+                measured[c.name] = drift
+            elif c.metric == "clipping":
+                measured[c.name] = measure.clipping_error(student, clipped, reference)
+            else:
+                measured[c.name] = measure.sampled_error(c, scen, student, reference, rows)
         failing = [c for c in mine if measured[c.name].value is None or measured[c.name].value > c.bound]
         by_equation = _diagnoses(rubric, scen, conv, student) if failing else {}
         for c in mine:
@@ -127,7 +126,7 @@ def _score_scenario(session, rubric, scen: SampleSet, checks) -> list[CheckResul
             if m.row is not None:
                 at = measure.where(scen, m.row, kind, rubric.model, states_only=c.metric == "energy")
                 at = f"the flight from {at}" if c.metric == "energy" else at
-            results[c.name] = measure.score(c, m, at=at, calls=n if c in sampled else 0,
+            results[c.name] = measure.score(c, m, at=at, calls=0 if c.metric == "energy" else n,
                                             diagnoses=_for_check(c.metric, by_equation))
     return [results[c.name] for c in checks]
 
@@ -197,13 +196,7 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
                                        if rubric.kind != "answers" else "the answers file was read")
     if notes:
         message += f" (note: {'; '.join(notes)})"
-    result = StudentResult(
-        id=sub.id, score=round(sum(c.score for c in checks), 6), max_score=rubric.max_score,
-        verdict=verdict, message=message, checks=checks, kind=sub.kind,
-        isolation=info.get("isolation", ""), execution_time=round(time.monotonic() - t0, 3),
-        stdout=info.get("stdout", ""), stderr=info.get("stderr", ""), submission_hash=sub.hash,
-        infrastructure_error=verdict == "infrastructure",
-        cpu_seconds=round(info.get("cpu_seconds", 0.0), 3), machine_busy=bool(info.get("machine_busy")))
+    result = student_result(sub, rubric, checks, verdict, message, info, t0)
     return result, {}
 
 

@@ -63,9 +63,9 @@ def _worst(err: np.ndarray) -> tuple[float, int]:
 
 
 def sampled_error(check: ModelCheck, scen: SampleSet, student: np.ndarray, reference: np.ndarray,
-                  model: str | None = None, p: Params | None = None) -> Measured:
-    """The largest relative error of the check's output over the scenario's rows (``model`` and
-    ``p``: the dynamics rubric's, for the equations' rows)."""
+                  rows: np.ndarray | None = None) -> Measured:
+    """The largest relative error of the check's output over the scenario's rows; ``rows`` is
+    :func:`row_errors` of the batch, for the equations' checks (computed once per batch)."""
     n = len(scen.rows)
     if check.metric == "rotation":
         s, r = student.reshape(n, 3, -1), reference.reshape(n, 3, -1)
@@ -82,11 +82,11 @@ def sampled_error(check: ModelCheck, scen: SampleSet, student: np.ndarray, refer
         return Measured(*_worst(np.max(np.abs(student[:, 0:3] - rates), axis=1) / scale))
     if check.metric == "clipping":
         raise AssertionError("clipping is measured by clipping_error, on two batches")
-    return Measured(*_worst(np.max(row_errors(model, p, scen, student, reference)[:, _ROWS[check.metric]],
-                                   axis=1)))
+    return Measured(*_worst(np.max(rows[:, _ROWS[check.metric]], axis=1)))
 
 
 _ROWS = {"roll": [0], "pitch": [1], "yaw": [2], "accelerations": [0, 1, 2]}
+ROW_METRICS = frozenset(_ROWS)
 
 
 def row_errors(model: str, p: Params, scen: SampleSet, student: np.ndarray,

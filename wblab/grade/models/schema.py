@@ -47,7 +47,7 @@ import numpy as np
 from wblab.grade.models.reference import KEY_POINTS
 from wblab.grade.models.sampling import MAX_CORNER_AXES, draw, sample_seed
 from wblab.grade.results import VISIBILITIES
-from wblab.grade.rubric_fields import Where, no_unknown, number, string, table
+from wblab.grade.rubric_fields import Where, named_scenarios, no_unknown, number, string, table, unique_checks
 from wblab.params import Params
 
 MODEL_KINDS = ("kinematics", "dynamics", "answers")
@@ -295,29 +295,12 @@ def parse_model_rubric(w: Where, data: dict, head: dict, kind: str, seed: int,
         answers_name = answers_scenario_name(theta)
         scenarios[answers_name] = AnswerSet(answers_name, math.radians(theta))
     else:
-        if not isinstance(scen_list, list) or not scen_list:
-            raise w.err("scenario", "expected at least one [[scenario]] (a set of sampled inputs)")
-        for i, t in enumerate(scen_list):
-            s = _sample_set(w, i, t, kind, model, seed)
-            if s.name in scenarios:
-                raise w.err(f"scenario[{i}].name", f"duplicate scenario name {s.name!r}")
-            scenarios[s.name] = s
-    check_list = data.get("check", [])
-    if not isinstance(check_list, list) or not check_list:
-        raise w.err("check", "expected at least one [[check]]")
-    checks: list[ModelCheck] = []
-    seen: set = set()
-    for i, t in enumerate(check_list):
-        c = _model_check(w, i, t, kind, scenarios, answers_name, model)
-        if (c.scenario, c.name) in seen:
-            raise w.err(f"check[{i}].name", f"duplicate check {c.name!r} in scenario {c.scenario!r}")
-        seen.add((c.scenario, c.name))
-        checks.append(c)
-    for i, c in enumerate(checks):
-        for r in c.requires:
-            if r == c.name or (c.scenario, r) not in seen:
-                raise w.err(f"check[{i}].requires", f"no other check {r!r} in scenario {c.scenario!r}")
-    return nominal, model, tuple(scenarios.values()), tuple(checks)
+        scenarios = named_scenarios(w, scen_list, lambda i, t: _sample_set(w, i, t, kind, model, seed),
+                                    " (a set of sampled inputs)")
+    # `requires` is checked with the controller rubrics' rule by load_rubric
+    checks = unique_checks(w, data.get("check", []),
+                           lambda i, t: _model_check(w, i, t, kind, scenarios, answers_name, model))
+    return nominal, model, tuple(scenarios.values()), checks
 
 
 __all__ = ["AnswerSet", "DEFAULT_POINTS", "DYNAMICS_MODELS", "INPUTS", "MAX_CORNER_AXES",
