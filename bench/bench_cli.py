@@ -12,7 +12,9 @@ the machine's load touches all of them alike, and its best wall time is kept. Th
   ``wblab simulate --controller pid --theta-ref square:15:0.02 --duration 600``.
 
 The goals are issue 15's; the benchmark prints PASS or FAIL for each and exits 0 either way (it
-measures, it does not gate).
+measures, it does not gate). A command that exits non-zero is no measurement: its time would be
+that of an error message (a console script pointing at a removed install answers in 0.06 s), so
+the benchmark names it, with the end of its stderr, and exits 1 without judging any goal.
 """
 
 from __future__ import annotations
@@ -71,15 +73,23 @@ GOALS = (
 )
 
 
+class CommandFailed(Exception):
+    """A benchmarked command exited non-zero: its time measures nothing."""
+
+
 def measure(rounds: int) -> dict[str, float]:
     cmds = commands()
     best = {name: math.inf for name in cmds}
     for _ in range(rounds):
         for name, argv in cmds.items():
             t0 = time.perf_counter()
-            subprocess.run(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                           env={**os.environ, "COLUMNS": "80"})
-            best[name] = min(best[name], time.perf_counter() - t0)
+            done = subprocess.run(argv, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                  env={**os.environ, "COLUMNS": "80"})
+            elapsed = time.perf_counter() - t0
+            if done.returncode != 0:
+                tail = done.stderr.decode(errors="replace").strip().splitlines()[-1:] or [""]
+                raise CommandFailed(f"{name!r} exited {done.returncode}: {tail[0]}")
+            best[name] = min(best[name], elapsed)
     return best
 
 
@@ -98,7 +108,11 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    best = measure(max(1, args.rounds))
+    try:
+        best = measure(max(1, args.rounds))
+    except CommandFailed as exc:
+        print(f"bench_cli: {exc}", file=sys.stderr)
+        raise SystemExit(1) from None
     result = {"wall_s": best, "goals": goals(best)}
     if args.json:
         print(json.dumps(result, indent=2))

@@ -96,3 +96,20 @@ def test_cli_benchmark_measures_every_command_and_each_goal():
     assert {"bare", "wblab design pid", "wblab check", "controlbook 600 s"} <= set(out["wall_s"])
     assert all(math.isfinite(v) and v > 0 for v in out["wall_s"].values())
     assert len(out["goals"]) == 8 and all(isinstance(g["pass"], bool) for g in out["goals"])
+
+
+def test_cli_benchmark_refuses_to_time_a_failing_command(monkeypatch):
+    """A command that errors would be timed as an instant answer (an install pointing at a
+    removed folder answers in 0.06 s): the benchmark stops and names it instead."""
+    import importlib.util
+
+    import pytest
+
+    spec = importlib.util.spec_from_file_location("bench_cli", BENCH.parent / "bench_cli.py")
+    bench_cli = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench_cli)
+    monkeypatch.setattr(bench_cli, "commands", lambda: {
+        "bare": [sys.executable, "-c", "pass"],
+        "broken": [sys.executable, "-c", "import sys; sys.exit('no module named wblab')"]})
+    with pytest.raises(bench_cli.CommandFailed, match="'broken' exited 1: no module named wblab"):
+        bench_cli.measure(1)
