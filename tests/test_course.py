@@ -42,3 +42,101 @@ def test_check_notices_a_page_that_no_longer_quotes_its_number(tmp_path):
     r = run("check", labs, ROOT / "rubrics")
     assert r.exit_code == 1
     assert "b_psi = 5.993 is not quoted" in r.stdout and "b_theta = 1.1517 (wblab" in r.stdout
+
+
+# The trusted in-process route (``wblab check``'s default) against the sandbox ------------------
+
+def _pairs():
+    """(rubric, solution) of every bundled lab.toml, as ``wblab check`` reads them."""
+    import os
+    import tomllib
+
+    out = []
+    for lab in sorted((ROOT / "labs").glob("*/lab.toml")):
+        meta = tomllib.loads(lab.read_text())
+        pairs = ([{"rubric": meta["rubric"], "solution": meta["solution"]}] if "rubric" in meta else [])
+        for pair in pairs + meta.get("graded", []):
+            out.append((Path(os.path.normpath(lab.parent / pair["rubric"])), lab.parent / pair["solution"]))
+    return out
+
+
+def _both_routes(rubric_file: Path, path: Path):
+    from wblab.grade.engine import grade_submission
+    from wblab.grade.inprocess import grade_trusted
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    rubric = load_rubric(rubric_file)
+    (sub,) = discover([path], rubric.submission_kind)
+    sandboxed, _ = grade_submission(sub, rubric)
+    return grade_trusted(sub, rubric), sandboxed
+
+
+def _same_grade(a, b) -> None:
+    assert (a.score, a.max_score, a.verdict, a.message) == (b.score, b.max_score, b.verdict, b.message)
+    assert [(c.scenario, c.name, c.score, c.passed, c.measured, c.message) for c in a.checks] == [
+        (c.scenario, c.name, c.score, c.passed, c.measured, c.message) for c in b.checks]
+
+
+def test_every_reference_scores_in_process_what_it_scores_in_the_sandbox():
+    """``wblab check`` grades the course's own solutions in its process; the sandbox route a
+    student's file takes must give the same record, check by check, for every bundled pair."""
+    pairs = _pairs()
+    assert len(pairs) >= 9 and {r.stem for r, _ in pairs} >= {"lab1", "lab4", "lab6", "lab7-mathscript"}
+    for rubric_file, solution in pairs:
+        trusted, sandboxed = _both_routes(rubric_file, solution)
+        assert trusted.score == trusted.max_score, (rubric_file, trusted.message)
+        _same_grade(trusted, sandboxed)
+        # Lab 4's answers are data, read by the grader on both routes: nothing ran.
+        ran = sandboxed.isolation != ""
+        assert trusted.isolation == ("in-process (trusted)" if ran else ""), rubric_file
+
+
+def test_the_in_process_route_fails_as_the_sandbox_does():
+    """Wrong and raising work (the bundled class's) gets the same scores, verdicts and messages
+    by both routes: the in-process sessions run the child's own adapters."""
+    S = ROOT / "submissions"
+    cases = [("lab1", S / "bob_underdamped" / "lab1"), ("lab3-dynamics", S / "carol_saturates" / "lab3"),
+             ("lab2", S / "erin_raises" / "lab2"), ("lab6", S / "erin_raises"),
+             ("lab6", S / "frank_syntax"), ("lab6", S / "carol_saturates")]
+    for rubric, path in cases:
+        trusted, sandboxed = _both_routes(ROOT / "rubrics" / f"{rubric}.toml", path)
+        assert trusted.score < trusted.max_score, (rubric, path)
+        _same_grade(trusted, sandboxed)
+    assert {"exception", "syntax_error"} <= {_both_routes(ROOT / "rubrics" / "lab6.toml", S / n)[0].verdict
+                                            for n in ("erin_raises", "frank_syntax")}
+
+
+def test_in_process_grading_leaves_no_module_or_path_behind():
+    """Each reference runs as the module ``controller`` with its folder first on sys.path; the
+    next one graded in the same process must find neither."""
+    import sys
+
+    path, modules = list(sys.path), set(sys.modules)
+    from wblab.grade.inprocess import grade_trusted
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    rubric = load_rubric(ROOT / "rubrics" / "lab6.toml")
+    (sub,) = discover([ROOT / "labs" / "lab6" / "controller.py"], rubric.submission_kind)
+    modules |= set(sys.modules)  # what importing the grader itself added
+    assert grade_trusted(sub, rubric).score == rubric.max_score
+    assert sys.path == path and "controller" not in sys.modules
+    assert not {m for m in set(sys.modules) - modules
+                if str(ROOT / "labs") in (getattr(sys.modules[m], "__file__", None) or "")}
+
+
+def test_check_reports_the_same_lines_sequential_and_sandboxed():
+    """``--jobs 1 --isolation auto`` (one lab at a time, each solution in the sandbox) prints
+    exactly what the default (labs in parallel, solutions in process) prints."""
+    fast = run("check", ROOT / "labs", ROOT / "rubrics")
+    slow = run("check", ROOT / "labs", ROOT / "rubrics", "--jobs", "1", "--isolation", "auto")
+    assert fast.exit_code == slow.exit_code == 0
+    assert fast.stdout == slow.stdout and "68 ok" in fast.stdout
+
+
+def test_check_options_are_checked():
+    from cli_helpers import assert_one_line_error
+
+    assert_one_line_error(run("check", "--isolation", "none"), "--isolation", "in-process, auto")
+    assert_one_line_error(run("check", "--jobs", "-1"), "--jobs", "positive")

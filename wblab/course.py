@@ -28,6 +28,9 @@ from wblab.params import Params, read_toml
 
 DEFAULT_REL_TOL = 5e-4
 
+#: ``isolation`` for :func:`check_course` that grades the reference solutions in this process.
+IN_PROCESS = "in-process"
+
 
 @functools.lru_cache(maxsize=8)
 def _design_entries(kind: str, p: Params) -> dict:
@@ -108,7 +111,7 @@ def check_rubrics(folder: Path, report: CheckReport) -> None:
             report.problems.append(str(exc))
 
 
-def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> None:
+def check_lab(lab_file: Path, report: CheckReport, isolation: str = IN_PROCESS) -> None:
     try:
         meta = read_toml(lab_file, "lab file")
     except WblabError as exc:
@@ -158,7 +161,9 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = "auto") -> N
 
 
 def _check_solution(lab_file: Path, pair: dict, report: CheckReport, isolation: str) -> None:
-    """The reference solution ``pair["solution"]`` scores full marks on ``pair["rubric"]``."""
+    """The reference solution ``pair["solution"]`` scores full marks on ``pair["rubric"]``:
+    graded in this process when ``isolation`` is :data:`IN_PROCESS` (the course's own files are
+    trusted), else in the sandbox exactly as a student's file is."""
     from wblab.grade.engine import grade_submission
     from wblab.grade.rubric import load_rubric
     from wblab.grade.submissions import discover
@@ -177,7 +182,12 @@ def _check_solution(lab_file: Path, pair: dict, report: CheckReport, isolation: 
     except (WblabError, ValueError) as exc:
         report.problems.append(f"{lab_file}: {exc}")
         return
-    result, _ = grade_submission(sub, rubric, isolation=isolation)
+    if isolation == IN_PROCESS:
+        from wblab.grade.inprocess import grade_trusted
+
+        result = grade_trusted(sub, rubric)
+    else:
+        result, _ = grade_submission(sub, rubric, isolation=isolation)
     line = (f"{lab_file}: reference solution scores {result.score:g}/{result.max_score:g} on "
             f"{rubric.path} ({pair['solution']})")
     if result.verdict == "ok" and result.score >= result.max_score - 1e-9:
@@ -187,8 +197,13 @@ def _check_solution(lab_file: Path, pair: dict, report: CheckReport, isolation: 
         report.problems.append(f"{line} ({result.verdict}: {failed or result.message})")
 
 
-def check_course(labs: Path | None, rubrics: Path | None, isolation: str = "auto") -> CheckReport:
-    """Check the rubrics folder and every ``lab.toml`` under the labs folder."""
+def check_course(labs: Path | None, rubrics: Path | None, isolation: str = IN_PROCESS,
+                 jobs: int | None = None) -> CheckReport:
+    """Check the rubrics folder and every ``lab.toml`` under the labs folder. The reference
+    solutions are graded in this process (``isolation=IN_PROCESS``, the default: they are the
+    course's own code) or in the sandbox a student's file gets (``auto``, ``bubblewrap``,
+    ``process``). Up to ``jobs`` labs (default: the number of cores) are checked at once; the
+    report lists them in the same order whatever ``jobs`` is."""
     report = CheckReport()
     if rubrics is not None:
         if not rubrics.is_dir():
@@ -200,6 +215,30 @@ def check_course(labs: Path | None, rubrics: Path | None, isolation: str = "auto
         files = sorted(labs.glob("*/lab.toml"))
         if not files:
             report.problems.append(f"{labs}: no */lab.toml found")
-        for f in files:
-            check_lab(f, report, isolation)
+        for part in _lab_reports(files, isolation, jobs or os.cpu_count() or 1):
+            report.passed += part.passed
+            report.problems += part.problems
     return report
+
+
+def _lab_report(lab_file: Path, isolation: str) -> CheckReport:
+    part = CheckReport()
+    check_lab(lab_file, part, isolation)
+    return part
+
+
+def _lab_reports(files: list[Path], isolation: str, jobs: int) -> list[CheckReport]:
+    """Each lab's report, in the order of ``files``, checked by up to ``jobs`` forked workers.
+
+    Forked, not spawned: the workers start with this process's imports (numpy, the grader), which
+    a spawned worker would pay again, and ``wblab check`` holds no threads or children when it
+    forks. Where fork is missing (Windows) or there is one lab, the labs are checked here."""
+    import multiprocessing
+
+    if jobs < 2 or len(files) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_lab_report(f, isolation) for f in files]
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=min(jobs, len(files)),
+                             mp_context=multiprocessing.get_context("fork")) as pool:
+        return list(pool.map(_lab_report, files, [isolation] * len(files)))

@@ -17,12 +17,19 @@ def register(app: typer.Typer) -> None:
 def check(
     labs: Path = typer.Argument(Path("labs"), help="Folder of labs (each lab has a lab.toml)."),
     rubrics: Path = typer.Argument(Path("rubrics"), help="Folder of rubrics (*.toml)."),
-    isolation: str = typer.Option("auto", "--isolation", help="auto | bubblewrap | process."),
+    jobs: int = typer.Option(0, "--jobs", "-j", help="Labs checked at once (default: the number of cores).", show_default=False),
+    isolation: str = typer.Option("in-process", "--isolation", help="in-process: grade the reference solutions here (they are the course's own code); auto | bubblewrap | process: grade them in the sandbox a student's file gets."),
 ) -> None:
     """Every rubric parses, every reference solution passes its rubric, every quoted number holds."""
-    from wblab.course import check_course
+    from wblab.course import IN_PROCESS, check_course
+    from wblab.errors import WblabError
 
-    report = check_course(labs, rubrics, isolation)
+    if isolation not in (IN_PROCESS, "auto", "bubblewrap", "process"):
+        raise WblabError(f"--isolation: expected {IN_PROCESS}, auto, bubblewrap or process, got {isolation!r}")
+
+    if jobs < 0:
+        raise WblabError(f"--jobs: expected a positive number, got {jobs}")
+    report = check_course(labs, rubrics, isolation, jobs=jobs or None)
     c = console()
     c.soft_wrap = True  # one finding per line, unbroken, so CI logs stay greppable
     for line in report.passed:

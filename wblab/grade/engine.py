@@ -121,16 +121,17 @@ def _flights(rubric: Rubric, imu: bool) -> list[_Flight]:
 
 
 def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: float, isolation: str,
-               limits, options: dict, info: dict) -> None:
-    """Fly scenarios sharing one loop period in lock-step over one sandboxed child."""
+               limits, options: dict, info: dict, open_session=None) -> None:
+    """Fly scenarios sharing one loop period in lock-step over one sandboxed child (or the
+    session ``open_session`` makes: trusted code only, see :mod:`wblab.grade.inprocess`)."""
     from wblab.grade.sandbox.preflight import isolation_label
     from wblab.grade.sandbox.session import SandboxSession, SubmissionFailed
 
     params = rubric.controller_params.values()
     try:
-        with SandboxSession(sub.path, kind=sub.kind, controller_params=params, ts=ts,
-                            n_scenarios=len(flights), limits=limits, isolation=isolation,
-                            options=options, entry=sub.entry) as session:
+        with (open_session or SandboxSession)(
+                sub.path, kind=sub.kind, controller_params=params, ts=ts, n_scenarios=len(flights),
+                limits=limits, isolation=isolation, options=options, entry=sub.entry) as session:
             info["isolation"] = isolation_label(session.isolation)
             try:
                 session.start()
@@ -164,17 +165,20 @@ def _fly_group(sub: Submission, rubric: Rubric, flights: list[_Flight], ts: floa
 
 
 def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto",
-                     limits=None) -> tuple[StudentResult, dict[str, Trajectory]]:
+                     limits=None, open_session=None) -> tuple[StudentResult, dict[str, Trajectory]]:
     """Fly every scenario for one submission and score every check.
 
     Returns the student's result and the trajectories flown (for ``--report-dir`` pictures).
+    ``open_session`` replaces the sandbox for *trusted* code only (a course's reference solution:
+    :func:`wblab.grade.inprocess.grade_trusted`); a student's submission always takes the default.
     """
     from wblab.grade.sandbox.limits import from_rubric
 
     if rubric.grades_models:  # labs 1–4: functions called at samples, or answers read
         from wblab.grade.models.engine import grade_model_submission
 
-        return grade_model_submission(sub, rubric, isolation=isolation, limits=limits)
+        return grade_model_submission(sub, rubric, isolation=isolation, limits=limits,
+                                      open_session=open_session)
     t0 = time.monotonic()
     refused = refusal(sub, rubric)
     if refused is not None:
@@ -187,7 +191,7 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
     options = {"gains": list(sub.gains)} if sub.gains is not None else {}
     for ts in sorted({s.ts for s in rubric.scenarios}):
         group = [f for f in flights.values() if f.scen.ts == ts]
-        _fly_group(sub, rubric, group, ts, isolation, limits, options, info)
+        _fly_group(sub, rubric, group, ts, isolation, limits, options, info, open_session)
     flown: dict[str, list] = {s.name: [] for s in rubric.scenarios}
     for f in flights.values():
         flown[f.scen.name].append((f.trajectory(), f.ended, f.nonfinite))

@@ -173,10 +173,12 @@ def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, st
     return apply_requirements(rubric.checks, results), [], note
 
 
-def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
+def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None, open_session=None
                            ) -> tuple[StudentResult, dict]:
     """Call the student's functions at every scenario's samples and score every check (or read
-    and score their answers). Returns the result and no trajectories (nothing is flown)."""
+    and score their answers). Returns the result and no trajectories (nothing is flown).
+    ``open_session`` replaces the sandbox for *trusted* code only
+    (:class:`wblab.grade.inprocess.TrustedFunctions`)."""
     from wblab.grade.sandbox.limits import from_rubric
 
     t0 = time.monotonic()
@@ -191,7 +193,8 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
         info["isolation"] = ""  # nothing ran: a data file, read by the grader
     else:
         checks, failed = _function_results(sub, rubric, isolation,
-                                           limits if limits is not None else from_rubric(rubric.limits), info)
+                                           limits if limits is not None else from_rubric(rubric.limits), info,
+                                           open_session)
     verdict, message = failure_verdict(failed, "every function answered every call"
                                        if rubric.kind != "answers" else "the answers file was read")
     if notes:
@@ -200,7 +203,7 @@ def grade_model_submission(sub, rubric, *, isolation: str = "auto", limits=None
     return result, {}
 
 
-def _function_results(sub, rubric, isolation: str, limits, info: dict
+def _function_results(sub, rubric, isolation: str, limits, info: dict, open_session=None
                       ) -> tuple[list[CheckResult], list[tuple[str, str, str]]]:
     """The checks of a kinematics or dynamics rubric, from one sandboxed session."""
     from wblab.grade.sandbox import FunctionSession
@@ -211,8 +214,9 @@ def _function_results(sub, rubric, isolation: str, limits, info: dict
     by_scenario: dict[str, list[CheckResult]] = {}
     failed: list[tuple[str, str, str]] = []
     try:
-        with FunctionSession(sub.path, conventions=conventions, params=rubric.controller_params.values(),
-                             limits=limits, isolation=isolation, entry=sub.entry) as session:
+        with (open_session or FunctionSession)(
+                sub.path, conventions=conventions, params=rubric.controller_params.values(),
+                limits=limits, isolation=isolation, entry=sub.entry) as session:
             info["isolation"] = isolation_label(session.isolation)
             try:
                 session.start()

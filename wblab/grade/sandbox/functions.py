@@ -33,6 +33,16 @@ class CallResult:
     failed_row: int | None = None
 
 
+def batch_result(status: int, values: list, message: str | None, n: int, what: str) -> CallResult:
+    """A batch of ``n`` calls as the engine reads it: the rows answered and, unless every row was
+    (status OK), the failing row's verdict, placed in the batch ("call 4 of 6: 6 flights of …")."""
+    if status == P.S_OK:
+        return CallResult(values)
+    row = len(values)
+    where = f"call {row + 1} of {n}" + (f": {what}" if what else "")
+    return CallResult(values, Verdict(P.STATUS_NAMES[status], clean(f"{message} ({where})")), row)
+
+
 def _calls(n: int) -> str:
     return f"{n} call" if n == 1 else f"{n} calls"
 
@@ -150,8 +160,4 @@ class FunctionSession(SandboxedProcess):
         except SubmissionFailed as exc:
             self._die(exc)
             raise
-        if status == P.S_OK:
-            return CallResult(values)
-        row = len(values)
-        where = f"call {row + 1} of {n}" + (f": {what}" if what else "")
-        return CallResult(values, Verdict(P.STATUS_NAMES[status], clean(f"{message} ({where})")), row)
+        return batch_result(status, values, message, n, what)
