@@ -231,14 +231,19 @@ def _lab_reports(files: list[Path], isolation: str, jobs: int) -> list[CheckRepo
     """Each lab's report, in the order of ``files``, checked by up to ``jobs`` forked workers.
 
     Forked, not spawned: the workers start with this process's imports (numpy, the grader), which
-    a spawned worker would pay again, and ``wblab check`` holds no threads or children when it
-    forks. Where fork is missing (Windows) or there is one lab, the labs are checked here."""
+    a spawned worker would pay again, and ``wblab check`` holds no Python threads or children
+    when it forks (OpenBLAS's idle pool, which Python 3.12 warns about, re-creates itself after a
+    fork). Where fork is missing (Windows) or there is one lab, the labs are checked here."""
     import multiprocessing
+    import warnings
 
     if jobs < 2 or len(files) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return [_lab_report(f, isolation) for f in files]
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(max_workers=min(jobs, len(files)),
-                             mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(_lab_report, files, [isolation] * len(files)))
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r".*use of fork\(\) may lead to deadlocks",
+                                category=DeprecationWarning)
+        with ProcessPoolExecutor(max_workers=min(jobs, len(files)),
+                                 mp_context=multiprocessing.get_context("fork")) as pool:
+            return list(pool.map(_lab_report, files, [isolation] * len(files)))
