@@ -14,7 +14,8 @@ rise time
     time from the first crossing of p = 0.1 to the first crossing of p = 0.9, each crossing
     linearly interpolated between the two samples around it (a level already passed at the
     first sample of the window is "crossed" at that sample). Not reached → ``None``,
-    ``reached_90 = False`` and a note.
+    ``reached_90 = False`` and a note. The two crossings themselves are ``rise_start`` and
+    ``rise_end`` (a plot that marks them draws what was measured).
 settling time
     the last time |y − r| > ``settle_band``·|Δ| (interpolated onto the band edge), relative to
     the step time; 0 if the response is inside the band from the first sample. Outside the band
@@ -125,6 +126,8 @@ class StepMetrics:
     hold: float | None
     n_samples: int
     notes: tuple[str, ...] = ()
+    rise_start: float | None = None  # the 10 % crossing (relative to step_time), if reached
+    rise_end: float | None = None  # the 90 % crossing, if reached
 
     def to_dict(self) -> dict:
         """The fields as a JSON-safe dict (``None`` for not reached, ``notes`` as a list)."""
@@ -305,7 +308,7 @@ def step_metrics(
         rise_time=None, reached_90=False, settling_time=None, settled=False,
         overshoot_pct=None, zeta=None, zeta_bound=False, peak=None, peak_time=None,
         steady_state_error=None, ss_error_max=None, final_value=None, hold=None,
-        window_end=None,
+        window_end=None, rise_start=None, rise_end=None,
     )
     if n == 0:
         if t.size:
@@ -346,6 +349,7 @@ def step_metrics(
         lo, hi = RISE_LIMITS
         t_lo = _first_crossing(rel, p, lo)
         t_hi = _first_crossing(rel, p, hi)
+        out.update(rise_start=t_lo, rise_end=t_hi)
         if t_hi is not None and t_lo is not None:
             out.update(rise_time=max(t_hi - t_lo, 0.0), reached_90=True)
         else:
