@@ -9,7 +9,7 @@ import numpy as np
 
 from wblab.grade.results import NOT_SCORED, CheckResult
 from wblab.grade.rubric import METRICS, Check, Scenario
-from wblab.metrics import edge_metrics, shape_of_arrived_step
+from wblab.metrics import StepMetrics, edge_metrics, shape_of_arrived_step
 from wblab.trajectory import Trajectory
 
 _NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
@@ -19,8 +19,9 @@ _STEP_FIELD = {"rise_time": "rise_time", "overshoot": "overshoot_pct", "damping"
                "settling_time": "settling_time", "steady_state_error": "steady_state_error"}
 
 
-def _window(traj: Trajectory, check: Check, default_last: float | None = None) -> np.ndarray:
-    """Sample mask for the check's window (default: the whole run, or its last fraction)."""
+def window_mask(traj: Trajectory, check: Check, default_last: float | None = None) -> np.ndarray:
+    """Sample mask of the check's window (default: the whole run, or its last fraction); the
+    report draws the same mask it was graded on."""
     t = traj.t
     if check.window is not None:
         return (t >= check.window[0] - 1e-9) & (t <= check.window[1] + 1e-9)
@@ -29,23 +30,43 @@ def _window(traj: Trajectory, check: Check, default_last: float | None = None) -
     return np.ones_like(t, dtype=bool)
 
 
+def force_samples(traj: Trajectory, check: Check, plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mask, F, F_e(θ, φ)) of an ``equilibrium_force`` check: the samples judged (the instant
+    ``at``, else the window, by default the last 10 % of the run), the total force the commands
+    ask for (N, before clipping) and the equilibrium force at each sample's attitude."""
+    if check.at is not None:
+        mask = np.zeros_like(traj.t, dtype=bool)
+        mask[int(np.argmin(np.abs(traj.t - check.at)))] = True
+    else:
+        mask = window_mask(traj, check, default_last=0.1)
+    F = plant.km * np.sum(traj.commands[mask], axis=1)
+    theta, phi = traj.angle("theta")[mask], traj.angle("phi")[mask]
+    F_e = (plant.m1 * plant.l1 - plant.m2 * plant.l2) * plant.g * np.cos(theta) / (plant.l1 * np.cos(phi))
+    return mask, F, F_e
+
+
+def check_edges(check: Check, scen: Scenario) -> list[tuple[float, float, float]]:
+    """The reference edges a step check measures: every one, or the rubric's ``edge``."""
+    edges = scen.reference(check.signal).edges(scen.duration)
+    return [edges[check.edge]] if check.edge is not None else edges
+
+
+def edge_steps(check: Check, scen: Scenario, traj: Trajectory) -> list[StepMetrics]:
+    """The step metrics of each edge a step check measures, as the grader reads them (overshoot,
+    ζ and settling cleared on a step that never arrived)."""
+    ms = edge_metrics(traj.t, traj.angle(check.signal), edges=check_edges(check, scen))
+    # Overshoot, damping and settling describe a step that arrived: a response that never
+    # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
+    # "0 % overshoot" would give a do-nothing controller the points.
+    return [shape_of_arrived_step(m) for m in ms] if check.metric in _NEEDS_ARRIVAL else ms
+
+
 def _step_value(traj: Trajectory, check: Check, scen: Scenario) -> tuple[float | None, str, float | None]:
     """The worst value of a step metric over the chosen edges, a note, and that edge's time."""
-    ref = scen.reference(check.signal)
-    edges = ref.edges(scen.duration)
-    if check.edge is not None:
-        edges = [edges[check.edge]]
-    ms = edge_metrics(traj.t, traj.angle(check.signal), edges=edges)
     key = _STEP_FIELD[check.metric]
     vals = []
-    for m in ms:
+    for m in edge_steps(check, scen, traj):
         v = getattr(m, key)
-        # Overshoot, damping and settling describe a step that arrived: a response that never
-        # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
-        # "0 % overshoot" would give a do-nothing controller the points.
-        if check.metric in _NEEDS_ARRIVAL:
-            m = shape_of_arrived_step(m)
-            v = getattr(m, key)
         if check.metric == "steady_state_error" and v is not None:
             v = abs(math.degrees(v))
         vals.append((v, m))
@@ -65,7 +86,7 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
     if kind == "step":
         return _step_value(traj, check, scen)
     if check.metric in ("tracking_rms", "angle_bound"):
-        mask = _window(traj, check)
+        mask = window_mask(traj, check)
         y = traj.angle(check.signal)[mask]
         if check.metric == "angle_bound":
             return float(np.degrees(np.max(np.abs(y)))), "", None
@@ -73,15 +94,7 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
         r = traj.ref[mask, col] if col is not None else np.zeros_like(y)
         return float(np.degrees(np.sqrt(np.mean((r - y) ** 2)))), "", None
     if check.metric == "equilibrium_force":
-        p = scen.plant
-        if check.at is not None:
-            mask = np.zeros_like(traj.t, dtype=bool)
-            mask[int(np.argmin(np.abs(traj.t - check.at)))] = True
-        else:
-            mask = _window(traj, check, default_last=0.1)
-        F = p.km * np.sum(traj.commands[mask], axis=1)
-        theta, phi = traj.angle("theta")[mask], traj.angle("phi")[mask]
-        F_e = (p.m1 * p.l1 - p.m2 * p.l2) * p.g * np.cos(theta) / (p.l1 * np.cos(phi))
+        _, F, F_e = force_samples(traj, check, scen.plant)
         return float(np.max(np.abs(F - F_e))), "", None
     cmd = traj.commands
     if check.metric == "pwm_limits":
@@ -151,21 +164,26 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
     if ended or traj is None:
         return unscored(check, ended or "the scenario did not run")
     value, note, edge_time = measure(check, scen, traj)
+    # On a square wave the worst of several edges decides: say which, or the student cannot
+    # find the step that cost the points.
+    where = (f" on the edge at {edge_time:.2f} s" if edge_time is not None
+             and len(scen.reference(check.signal).edges(scen.duration)) > 1 else "")
     if value is not None and not math.isfinite(value):
         # e.g. PWM of 1.7e308 makes the force infinite: a failed check, never a crash later on
         return CheckResult(score=0.0, passed=False, measured=None, edge_time=edge_time,
-                           message=f"{phrase} not measured: it came out {value} (the commands are "
-                                   "too large to measure)", **base)
+                           message=f"{phrase} not measured{where}: it came out {value} (the "
+                                   "commands are too large to measure)", **base)
     if value is None:
         return CheckResult(score=0.0, passed=False, measured=None, edge_time=edge_time,
-                           message=f"{phrase} not measured: {note}", **base)
+                           message=f"{phrase} not measured{where}: {note}", **base)
     passed, frac = credit(check, value)
     if check.metric == "pwm_limits":
         msg = ("PWM commands stayed in [0, 100]" if passed else
                f"PWM commands left [0, 100] by up to {value:.3g} PWM before clipping")
     else:
         op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-        msg = f"{phrase} {_fmt(value, unit)} {op[(check.comparison, passed)]} {_fmt(check.bound, unit)}"
+        msg = (f"{phrase} {_fmt(value, unit)} {op[(check.comparison, passed)]} "
+               f"{_fmt(check.bound, unit)}{where}")
         if note:
             msg += f" ({note})"
         if not passed and frac > 0:
