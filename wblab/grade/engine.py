@@ -102,8 +102,13 @@ class _Flight:
     def trajectory(self) -> Trajectory:
         k = self.k
         u = np.vectorize(clip_pwm)(self.cmds[:k]) if k else self.cmds[:0]
+        # The report draws from the trajectory alone: it needs the scenario as graded (edges,
+        # plant for the force) and where and why the flight stopped.
+        stopped = float(self.t[min(k, self.n - 1)]) if self.ended else None
         return Trajectory(t=self.t[:k], x=self.xs[:k], u=u, ref=self.refs[:k], u_cmd=self.cmds[:k],
-                          meta={"scenario": self.scen.name, "model": self.scen.model})
+                          meta={"scenario": self.scen.name, "model": self.scen.model,
+                                "scenario_spec": self.scen, "ended": self.ended,
+                                "ended_kind": self.kind, "stopped_at": stopped})
 
 
 def _flight(scen: Scenario, seed: int, imu: bool, realization: int = 0) -> _Flight:
@@ -192,6 +197,8 @@ def grade_submission(sub: Submission, rubric: Rubric, *, isolation: str = "auto"
     for f in flights.values():
         flown[f.scen.name].append((f.trajectory(), f.ended, f.nonfinite))
     trajs = {name: runs[0][0] for name, runs in flown.items()}  # pictures: the first realization
+    for name, traj in trajs.items():
+        traj.meta["checks"] = tuple(c for c in rubric.checks if c.scenario == name)
     checks = score_rubric(rubric, flown)
     verdict, message = failure_verdict([(f.label, f.ended, f.kind) for f in flights.values() if f.ended],
                                        "ran to the end of every scenario")
