@@ -447,7 +447,7 @@ def test_student_report_writes_a_png_per_scenario_and_a_summary(tmp_path):
         _png_is_drawn(p)
     summary = (folder / "summary.md").read_text(encoding="utf-8")
     assert "**Score:** 12.5 / 45" in summary and "**Verdict:** ok" in summary
-    assert "| pitch step | pitch rise time | **failed** | 1.32 | 1 | 0 / 10 |" in summary
+    assert "| pitch step | pitch rise time | **failed** | 1.32 s | ≤ 1 s | 0 / 10 |" in summary
     assert "| yaw step | yaw secret | hidden | hidden | hidden | hidden / 10 |" in summary
     assert "9.87" not in summary  # a hidden check's measured value never shows
     assert f"]({pngs[0].name})" in summary
