@@ -87,7 +87,7 @@ def metric_unit(metric: str) -> str:
 
 def with_unit(v: float, unit: str, digits: int = 3) -> str:
     """``v`` to ``digits`` significant digits with its unit (``0.71 s``, ``12.5 %``, ``3°``)."""
-    return f"{v:.{digits}g}" + (unit if unit in ("%", "°") else f" {unit}" if unit else "")
+    return f"{v:.{digits}g}" + (unit if unit == "°" else f" {unit}" if unit else "")
 
 
 def _vs(c: CheckResult) -> str:
@@ -176,20 +176,33 @@ class _Axes:
         self.notes.append((x, y, text, color))
 
     def place_notes(self) -> None:
-        """Write the notes: text in the half of the axes the point is not in, stacked."""
+        """Write the notes inside the axes, each beside its point in x and in the row (of
+        five) that covers the fewest curve samples, is not another note's, and is not on top of
+        its own point."""
         ax = self.ax
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-        used = {True: 0, False: 0}
+        sx, sy = max(x1 - x0, 1e-12), max(y1 - y0, 1e-12)
+        curves = [np.asarray(ln.get_xydata(), dtype=float) for ln in ax.get_lines()
+                  if len(ln.get_xdata()) > 2]
+        pts = np.concatenate(curves) if curves else np.zeros((0, 2))
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        px, py = (pts[:, 0] - x0) / sx, (pts[:, 1] - y0) / sy
+        rows = (0.9, 0.7, 0.5, 0.3, 0.1)
+        taken: list[tuple[float, float]] = []  # (row, x) of the notes written so far
         for x, y, text, color in self.notes:
-            fx = (x - x0) / (x1 - x0) if x1 > x0 else 0.5
-            fy = (y - y0) / (y1 - y0) if y1 > y0 and np.isfinite(y) else 0.5
-            low = fy > 0.5  # the point is high: write below it
-            k = used[low]
-            used[low] += 1
-            ty = (0.30 - 0.17 * k) if low else (0.72 + 0.17 * k)
-            ty = min(max(ty, 0.04), 0.96) if k < 3 else 0.5
+            fx = (x - x0) / sx
+            fy = (y - y0) / sy if np.isfinite(y) else 0.5
             right = fx < 0.6
             tx = min(max(fx + (0.04 if right else -0.04), 0.01), 0.99)
+            lo, hi = (tx, tx + 0.35) if right else (tx - 0.35, tx)  # about a note's width
+
+            def cost(r: float) -> float:
+                covered = np.count_nonzero((px >= lo) & (px <= hi) & (np.abs(py - r) < 0.09))
+                clash = any(r == rr and abs(tx - xx) < 0.4 for rr, xx in taken)
+                return covered / max(len(px), 1) + 10.0 * clash + 5.0 * (abs(r - fy) < 0.2)
+
+            ty = min(rows, key=cost)
+            taken.append((ty, tx))
             ann = ax.annotate(_wrap(text, 40), (x, y), xytext=(tx, ty), textcoords="axes fraction",
                               ha="left" if right else "right", va="center", fontsize=FONT - 1,
                               color=color, zorder=6,
@@ -214,8 +227,9 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str, deg: b
     lo, hi = RISE_LIMITS
     if c.metric == "rise_time":
         y90 = y0 + hi * step
+        span = f", to be crossed within {_g(bound)} s of 10 % (shaded)" if bound is not None else ""
         ax.hlines(y90, te, end, colors=color, linestyles="--", lw=1.2,
-                  label=_wrap(f"{head}; 90 % of the step: {_g(y90)}°"))
+                  label=_wrap(f"{head}; the 90 % line {_g(y90)}°{span}"))
         if m.rise_start is not None:
             t10 = te + m.rise_start
             ax.plot([t10], [y0 + lo * step], "^", color=color, ms=8, zorder=5)
