@@ -34,6 +34,7 @@ the data.
 from __future__ import annotations
 
 import io
+import re
 import textwrap
 
 import numpy as np
@@ -265,7 +266,7 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str, deg: b
         band = m.settle_band * abs(step)
         _band(ax, [te, end], r - band, r + band, color,
               _wrap(f"{head}; ±{100 * m.settle_band:g} % band"
-                    + (f", inside by {_g(te + bound)} s" if bound is not None else "")))
+                    + (f", inside by t = {_g(te + bound)} s" if bound is not None else "")))
         if bound is not None:
             ax.axvline(te + bound, color=color, ls="-.", lw=1.2)
         if m.settling_time is not None:
@@ -376,6 +377,15 @@ def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
     return True
 
 
+def _edge_of(c: CheckResult, ctx: _Context) -> str:
+    """" (edge at 50 s)" when the reference has several edges (a square wave), else ""."""
+    edge = finite_or_none(c.edge_time)
+    ref = ctx.spec.reference(c.signal) if ctx.spec is not None and edge is not None else None
+    if ref is None or len(ref.edges(ctx.spec.duration)) < 2:
+        return ""
+    return f" (edge at {edge:g} s)"
+
+
 # The figure --------------------------------------------------------------------------------------
 
 def _panels(checks: list[CheckResult]) -> list[str]:
@@ -395,7 +405,6 @@ def _panel_of(c: CheckResult, panels: list[str]) -> str:
 
 def _card(plt, traj: Trajectory, checks: list[CheckResult], title: str, ctx: _Context):
     """The figure of a scenario in which nothing flew: what happened, in words."""
-    fig = plt.figure(figsize=(11, 3.6))
     what = (ctx.kind or "the scenario did not run").replace("_", " ")
     why = ctx.ended or "no samples were recorded"
     lines = [f"Nothing flew in this scenario: {what}", ""]
@@ -403,8 +412,10 @@ def _card(plt, traj: Trajectory, checks: list[CheckResult], title: str, ctx: _Co
     if checks:
         names = ", ".join(clean_text(c.name, 40) for c in checks)
         lines += [""] + textwrap.wrap(f"Not scored ({len(checks)} check(s)): {names}", 95)[:4]
-    fig.text(0.03, 0.92, _mpl(title, 120), fontsize=FONT + 3, weight="bold", va="top")
-    fig.text(0.03, 0.72, "\n".join(_mpl(s, 200) for s in lines), fontsize=FONT + 1, va="top",
+    height = 1.3 + 0.24 * len(lines)  # inches: the card's text and the title, no blank canvas
+    fig = plt.figure(figsize=(11, height))
+    fig.text(0.03, 1 - 0.3 / height, _mpl(title, 120), fontsize=FONT + 3, weight="bold", va="top")
+    fig.text(0.03, 1 - 0.85 / height, "\n".join(_mpl(s, 200) for s in lines), fontsize=FONT + 1, va="top",
              family="monospace", bbox=dict(boxstyle="round,pad=0.6", fc="0.96", ec="0.6"))
     return fig
 
@@ -479,7 +490,7 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
     for c in checks:
         status = check_status(c)
         color = STATUS_COLOR[status]
-        head = _mpl(f"{c.name}: {status}", 70)
+        head = _mpl(f"{c.name}{_edge_of(c, ctx)}: {status}", 90)
         pa = pas[_panel_of(c, panels)]
         if c.metric in ("rise_time", "overshoot", "damping", "settling_time", "steady_state_error"):
             drawn = pa.y.size > 0 and _draw_step_check(pa, c, _step_of(c, ctx, traj), color, head)
@@ -498,8 +509,9 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
             pa.ax.axvline(x, color="purple", lw=2, label=f"{what} at t = {x:.2f} s: flight stopped"
                           if i == 0 else None)
         top = axes[0, 0]
-        why = clean_text(ctx.ended, 90).replace("$", r"\$")
-        top.text(x, 0.97, _wrap(f"{what} at t = {x:.2f} s: {why}", 44),
+        # The engine's reason often starts with the time already written here.
+        why = re.sub(r"^t = [0-9.]+ s: ", "", clean_text(ctx.ended, 200)).replace("$", r"\$")
+        top.text(x, 0.55, _wrap(f"{what} at t = {x:.2f} s: {why}", 50),
                  transform=top.get_xaxis_transform(),
                  ha="right" if x > t_span[0] + 0.6 * (t_span[1] - t_span[0]) else "left",
                  va="top", fontsize=FONT, color="purple",
@@ -513,7 +525,10 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
         pa.ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
                      fontsize=FONT - 1, frameon=True)
     axes[-1, 0].set_xlabel("t (s)", fontsize=FONT)
-    fig.suptitle(_mpl(title, 120), fontsize=FONT + 2)
+    draws = getattr(ctx.spec, "noise_realizations", 1)
+    if draws > 1:  # the notes' points are this flight's; the grade combined every draw
+        title = f"{title} (the first of {draws} noise draws; graded: {ctx.spec.noise_score})"
+    fig.suptitle(_mpl(title, 160), fontsize=FONT + 2)
     return fig
 
 
