@@ -12,8 +12,8 @@ format         writer                                      file
 ``junit``      :func:`.junit.write_junit`                  JUnit XML for CI
 =============  ==========================================  ========================================
 
-:func:`.student_report.write_student_report` writes a folder per student (PNGs and summary.md);
-it needs matplotlib and is imported only when used.
+:func:`.student_report.write_student_report` writes a folder per student (PNGs and summary.md),
+the pictures drawn by :mod:`.report_plots`; it needs matplotlib and is imported only when used.
 """
 
 from __future__ import annotations

@@ -99,7 +99,9 @@ def _vs(c: CheckResult) -> str:
     comparison = METRICS.get(c.metric, (None,))[0]
     if bound is None or measured is None or comparison is None:
         return ""
-    ok = measured <= bound + 1e-12 if comparison == "max" else measured >= bound - 1e-12
+    from wblab.grade.checks import linear_credit
+
+    ok = linear_credit(comparison, bound, None, measured)[0]  # the grader's own comparison
     op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
     return f" {op[(comparison, ok)]} {with_unit(bound, metric_unit(c.metric))}"
 
@@ -123,7 +125,7 @@ class _Context:
 # Step metrics of the edge a check measured ------------------------------------------------------
 
 def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
-    """(StepMetrics, window end) of the edge ``c`` measured, by the grader's own
+    """The StepMetrics of the edge ``c`` measured (None if there is none), by the grader's own
     :func:`wblab.grade.checks.edge_steps` when the scenario is known; else from the reference
     samples (the window ending where the reference next jumps, as edge_metrics ends it)."""
     from wblab.errors import WblabError
@@ -216,11 +218,12 @@ def _band(ax, x, lo, hi, color, label):
     return ax.fill_between(x, lo, hi, color=color, alpha=BAND_ALPHA, ec=color, lw=1.2, label=label)
 
 
-def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str, deg: bool = True) -> bool:
+def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> bool:
+    """Draw a step metric's marks from ``m``, the StepMetrics (rad) of the edge it measured."""
     ax = pa.ax
     if m is None or not np.isfinite(m.step) or m.step == 0:
         return False
-    k = np.degrees if deg else (lambda v: v)
+    k = np.degrees
     y0, r, step = k(m.y0), k(m.r), k(m.step)
     te = m.step_time
     end = m.window_end if m.window_end is not None else te
@@ -290,6 +293,7 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str, deg: b
 
 def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory, color: str,
                       head: str) -> bool:
+    """``angle_bound`` and ``tracking_rms`` over the check's own window."""
     ax, t = pa.ax, traj.t
     bound, measured = finite_or_none(c.bound), finite_or_none(c.measured)
     d = ctx.defs.get(c.name)
@@ -322,6 +326,8 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
 
 
 def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, head: str) -> bool:
+    """``pwm_limits`` (the band [0, 100] and the worst excursion), ``saturation_fraction`` and
+    ``finite`` on the PWM panel."""
     ax, t = pa.ax, traj.t
     cmd = traj.commands
     if c.metric == "pwm_limits":
@@ -356,6 +362,7 @@ def _force_error(traj: Trajectory, check, plant) -> tuple[np.ndarray, np.ndarray
 
 def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory, color: str,
                       head: str) -> bool:
+    """``equilibrium_force``: the band ±bound over the samples judged, and the worst one."""
     d = ctx.defs.get(c.name)
     bound = finite_or_none(c.bound)
     if d is None or ctx.plant is None or not len(traj.t) or bound is None:
