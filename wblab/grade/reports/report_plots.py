@@ -493,7 +493,8 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
                 ax.axhline(0.0, color="black", lw=1, ls="--")
         ax.grid(True, alpha=0.3)
         ax.tick_params(labelsize=FONT)
-        ax.set_xlim(*t_span)
+        # A little room on the left: marks at t = 0 (an `at = 0` force check) stay whole.
+        ax.set_xlim(t_span[0] - 0.015 * (t_span[1] - t_span[0]), t_span[1])
     for c in checks:
         status = check_status(c)
         color = STATUS_COLOR[status]
@@ -518,11 +519,13 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
         top = axes[0, 0]
         # The engine's reason often starts with the time already written here.
         why = re.sub(r"^t = [0-9.]+ s: ", "", clean_text(ctx.ended, 200)).replace("$", r"\$")
-        top.text(x, 0.55, _wrap(f"{what} at t = {x:.2f} s: {why}", 50),
-                 transform=top.get_xaxis_transform(),
-                 ha="right" if x > t_span[0] + 0.6 * (t_span[1] - t_span[0]) else "left",
-                 va="top", fontsize=FONT, color="purple",
-                 bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="purple"))
+        late = x > t_span[0] + 0.6 * (t_span[1] - t_span[0])  # then write it to the left
+        label = top.annotate(_wrap(f"{what} at t = {x:.2f} s: {why}", 50), (x, 0.55),
+                             xycoords=top.get_xaxis_transform(), xytext=(-8 if late else 8, 0),
+                             textcoords="offset points", ha="right" if late else "left",
+                             va="top", fontsize=FONT, color="purple",
+                             bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="purple"))
+        label.set_in_layout(False)
     for pa in pas.values():
         if pa.focus:
             lo, hi = min(pa.focus), max(pa.focus)
