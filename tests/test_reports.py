@@ -104,8 +104,12 @@ def hostile_student() -> StudentResult:
 def make_run(students=None) -> GradeRun:
     if students is None:  # deliberately not in id order: writers must sort
         students = [failing_student(), hostile_student(), broken_student(), good_student()]
-    return GradeRun("Lab 6: successive loop closure", "rubrics/lab6.toml", "f" * 64, 6, "0.1.0",
-                    students)
+    run = GradeRun("Lab 6: successive loop closure", "rubrics/lab6.toml", "f" * 64, 6, "0.1.0",
+                   students)
+    # What `wblab grade` records; without them JUnit's timestamp is the clock's, and two writes
+    # a second apart (a busy machine) would differ.
+    run.timestamp, run.hostname = "2026-12-18T12:00:00", "grader"
+    return run
 
 
 def step_trajectory(duration=6.0, ts=0.01) -> Trajectory:
