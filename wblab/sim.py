@@ -121,6 +121,11 @@ def simulate(
     cmds = np.empty((n, 2))
     refs = np.empty((n, 2))
     update = controller.update
+    # The controller's own signals (the cascade's φ_c) are kept by the controller itself, so the
+    # loop below pays nothing for them: one call before the run, one after.
+    begin_log = getattr(controller, "begin_log", None)
+    if begin_log is not None:
+        begin_log()
     # one comparison a period on the hot path; without a bar, a tick that never comes
     every = max(1, n // 200)
     tick = 0 if progress is not None else n
@@ -157,8 +162,10 @@ def simulate(
                     "parameter file ([stops] theta = [low, high]) or shorten --duration",
                     t,
                 )
-    return Trajectory(
-        t=t_arr, x=xs, u=us, ref=refs, u_cmd=cmds,
-        meta={"model": model, "ts": ts, "substeps": substeps, "params": params.name,
-              "theta_ref": theta_ref.describe(), "psi_ref": psi_ref.describe(), "controller": name},
-    )
+    meta = {"model": model, "ts": ts, "substeps": substeps, "params": params.name,
+            "theta_ref": theta_ref.describe(), "psi_ref": psi_ref.describe(), "controller": name}
+    for key in ("references", "phi_c_limit"):
+        if getattr(controller, key, None) is not None:
+            meta[key] = getattr(controller, key)
+    signals = controller.end_log() if begin_log is not None else {}
+    return Trajectory(t=t_arr, x=xs, u=us, ref=refs, u_cmd=cmds, meta=meta, signals=signals)

@@ -24,7 +24,10 @@ class Trajectory:
 
     ``x[k]`` is the state at t_k (rad, rad/s); ``u[k]`` the PWM applied over [t_k, t_k + Ts)
     (after the plant's clipping); ``u_cmd[k]`` what the controller asked for; ``ref[k]`` the
-    references (θ_c, ψ_c) in rad at t_k.
+    references (θ_c, ψ_c) in rad at t_k. ``signals`` holds what the controller reported of its
+    own, one value per loop period (the reference cascade's roll command ``phi_c``, rad); it is
+    not part of the CSV, whose header is fixed. ``meta["references"]`` names the references the
+    controller reads (absent: both, as for a student's controller).
     """
 
     t: np.ndarray
@@ -33,6 +36,7 @@ class Trajectory:
     ref: np.ndarray
     u_cmd: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+    signals: dict = field(default_factory=dict)
 
     @property
     def ts(self) -> float:

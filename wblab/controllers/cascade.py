@@ -65,6 +65,24 @@ class CascadeController:
         self.i_theta = 0.0
         self.i_psi = 0.0
         self.last = {}
+        # What a plot of the run can draw besides the state (``simulate --plot``): the references
+        # this law reads (PD ignores ψ_c), and the roll command φ_c with its ±φ_max limit.
+        self.references = ("theta", "psi") if lateral else ("theta",)
+        self.phi_c_limit = gains.phi_max if lateral else None
+        self._phi_c_log: list[float] | None = None
+
+    def begin_log(self) -> None:
+        """Start keeping φ_c, one value per :meth:`update` (:func:`wblab.sim.simulate` calls this
+        before a run). A list append per period, a few tens of ns beside the update's arithmetic."""
+        self._phi_c_log = [] if self.lateral else None
+
+    def end_log(self) -> dict:
+        """The signals kept since :meth:`begin_log`, by name (``{"phi_c": array}`` in rad, one per
+        update), and stop keeping them. Empty for PD, which has no roll loop."""
+        import numpy as np
+
+        log, self._phi_c_log = self._phi_c_log, None
+        return {} if log is None else {"phi_c": np.asarray(log, dtype=float)}
 
     def update(self, t: float, state, ref) -> tuple[float, float]:
         """PWM (u_l, u_r) for state (φ, θ, ψ, φ̇, θ̇, ψ̇) and references (θ_c, ψ_c) in rad."""
@@ -109,4 +127,6 @@ class CascadeController:
         u_l = _clip(k * (F + tau / p.d), 0.0, PWM_MAX)
         u_r = _clip(k * (F - tau / p.d), 0.0, PWM_MAX)
         self.last = {"F": F, "tau": tau, "phi_c": phi_c, "F_unsat": F_unsat}
+        if self._phi_c_log is not None:
+            self._phi_c_log.append(phi_c)
         return u_l, u_r

@@ -32,46 +32,96 @@ def save_figure(fig, path: Path | str) -> None:
         plt.close(fig)
 
 
-def plot_trajectory(traj: Trajectory, path: Path | str, title: str | None = None) -> None:
-    """Angles (degrees) with their references, and PWM commands (applied and requested)."""
+# How each plant model is named in a plot's title: a student comparing two pictures must see
+# which equations flew (the simplified model of Lab 2 holds θ̈ = 0).
+MODEL_TITLES = {"full": "full model (eq. 3.3)", "simplified": "simplified model (Lab 2, θ̈ = 0)"}
+_REF_COLUMN = {"theta": 0, "psi": 1}
+
+
+def model_title(traj: Trajectory) -> str:
+    """"full model (eq. 3.3)" or "simplified model (Lab 2, θ̈ = 0)" for the run's model."""
+    model = traj.meta.get("model", "full")
+    return MODEL_TITLES.get(model, f"{model} model")
+
+
+def uses_reference(traj: Trajectory, name: str) -> bool:
+    """Whether the controller of ``traj`` read the ``name`` ("theta"/"psi") reference: the
+    open-loop autopilot reads none, PD only θ_c; a controller that does not say (a student's,
+    a .m) is taken to read both, as the contract hands it both."""
+    return name in traj.meta.get("references", ("theta", "psi"))
+
+
+def _outside_legend(ax) -> None:
+    # Beside the panel, never over the traces (a legend inside hides the part of a step a
+    # student is reading).
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
+
+
+def trajectory_figure(traj: Trajectory, title: str | None = None):
+    """The figure of :func:`plot_trajectory`, not yet saved (tests read its artists).
+
+    Panels: φ with the roll command φ_c and its ±φ_max saturation when the controller has a roll
+    loop (guide Lab 6: the yaw loop commands φ_c, limited to ±A_φ); θ and ψ with their
+    references when the controller reads them; the PWM applied (and requested when the plant
+    clipped it) over the shaded [0, 100] range the motors take (Appendix B)."""
     plt = _figure_module()
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(9.5, 9), sharex=True, layout="constrained")
     deg = np.degrees
     t = traj.t
-    for ax, name, ref_col in zip(axes[:3], ("phi", "theta", "psi"), (None, 0, 1)):
-        ax.plot(t, deg(traj.angle(name)), label=name)
-        if ref_col is not None:
-            ax.plot(t, deg(traj.ref[:, ref_col]), "--", label=f"{name} ref")
-        ax.set_ylabel(f"{name} (deg)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small")
+    ax = axes[0]
+    ax.plot(t, deg(traj.angle("phi")), color="tab:blue", label="φ")
+    phi_c = traj.signals.get("phi_c")
+    if phi_c is not None and len(phi_c) == len(t):
+        ax.plot(t, deg(phi_c), "--", color="tab:orange", label="φ_c (roll command)")
+    limit = traj.meta.get("phi_c_limit")
+    if limit is not None:
+        for sign in (1, -1):
+            ax.axhline(sign * deg(limit), color="tab:red", ls=":", lw=1.2,
+                       label=f"±{deg(limit):.3g}° φ_c limit" if sign == 1 else None)
+    ax.set_ylabel("φ (deg)")
+    for ax, name, sym in zip(axes[1:3], ("theta", "psi"), ("θ", "ψ")):
+        ax.plot(t, deg(traj.angle(name)), color="tab:blue", label=sym)
+        if uses_reference(traj, name):
+            ax.plot(t, deg(traj.ref[:, _REF_COLUMN[name]]), "--", color="tab:orange",
+                    label=f"{sym}_c (reference)")
+        ax.set_ylabel(f"{sym} (deg)")
     ax = axes[3]
-    ax.plot(t, traj.u[:, 0], label="u_l applied")
-    ax.plot(t, traj.u[:, 1], label="u_r applied")
+    ax.axhspan(0, 100, color="tab:green", alpha=0.08, label="PWM range [0, 100]")
+    same = bool(np.allclose(traj.u[:, 0], traj.u[:, 1]))
+    # u_l wide and solid, u_r thin and dashed on top: where they coincide both still show.
+    ax.plot(t, traj.u[:, 0], "-", color="tab:red", lw=2.4, alpha=0.8, label="u_l applied")
+    ax.plot(t, traj.u[:, 1], "--", color="tab:green", lw=1.3,
+            label="u_r applied (= u_l throughout)" if same else "u_r applied")
     if traj.u_cmd is not None and not np.allclose(traj.u_cmd, traj.u):
-        ax.plot(t, traj.u_cmd[:, 0], ":", label="u_l requested")
-        ax.plot(t, traj.u_cmd[:, 1], ":", label="u_r requested")
-    ax.axhspan(0, 100, color="green", alpha=0.05)
+        ax.plot(t, traj.u_cmd[:, 0], ":", color="darkred", label="u_l requested")
+        ax.plot(t, traj.u_cmd[:, 1], ":", color="darkgreen", label="u_r requested")
     ax.set_ylabel("PWM")
     ax.set_xlabel("t (s)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize="small")
-    fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')}")
-    fig.tight_layout()
-    save_figure(fig, path)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        _outside_legend(ax)
+    fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')} on the "
+                          f"{model_title(traj)}")
+    return fig
+
+
+def plot_trajectory(traj: Trajectory, path: Path | str, title: str | None = None) -> None:
+    """Write :func:`trajectory_figure` of ``traj`` to ``path`` (``simulate --plot``)."""
+    save_figure(trajectory_figure(traj, title), path)
 
 
 def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title: str) -> None:
     """A student's model flown beside the reference under the same controller: each angle from
-    both (the reference solid, theirs dashed) with the reference's command, and the difference
-    yours − reference of all three in the last panel (``simulate --dynamics``)."""
+    both (the reference solid, theirs dashed) with the reference's command when the controller
+    reads it, and the difference yours − reference of all three in the last panel
+    (``simulate --dynamics``)."""
     plt = _figure_module()
-    fig, axes = plt.subplots(4, 1, figsize=(8, 9.5), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
     for ax, name, col, ref_col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2), (None, 0, 1)):
         ax.plot(ref.t, deg(ref.x[:, col]), label=f"{name}: reference plant")
         ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{name}: your model")
-        if ref_col is not None:
+        if ref_col is not None and uses_reference(ref, name):
             ax.plot(ref.t, deg(ref.ref[:, ref_col]), ":", color="0.4", label=f"{name} command")
         ax.set_ylabel(f"{name} (deg)")
         ax.grid(True, alpha=0.3)
@@ -83,6 +133,5 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     ax.set_xlabel("t (s)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    fig.suptitle(title)
-    fig.tight_layout()
+    fig.suptitle(f"{title}: {ref.meta.get('controller', '')} on the {model_title(ref)}")
     save_figure(fig, path)
