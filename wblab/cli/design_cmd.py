@@ -234,9 +234,12 @@ def pid(
             c.print(f"  eq. 7.1's step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
                     f"2 % settling {settle}; slowest pole {st.slow_pole:.4g} s⁻¹ (time constant "
                     f"{st.slow_time_constant:.3g} s: the integrator's tail)")
-        if max(z.real for z in integ.poles) >= 0:
+        if not integ.stable:
+            cross = integ.crossing  # numpy only: no python-control without --plot
+            past = (f"; its root locus crosses the jω axis at k_I = {cross[0]:.5g} "
+                    f"(ω = {cross[1]:.4g} rad/s)" if cross else "")
             c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g}: a "
-                    "closed-loop pole is in the right half-plane (lower the integral gain)")
+                    f"closed-loop pole is in the right half-plane{past} (lower the integral gain)")
     _verify_table(c, result.get("verify"))
     for path, what in ((plot, "root loci"), (out, "gains")):
         if path:

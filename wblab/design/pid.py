@@ -60,6 +60,16 @@ class IntegratorDesign:
         return np.roots(self.char_poly)
 
     @property
+    def stable(self) -> bool:
+        """Every closed-loop pole in the open left half-plane."""
+        return bool(np.max(np.real(self.poles)) < 0)
+
+    @property
+    def crossing(self) -> tuple[float, float] | None:
+        """(k_I, ω) where the locus crosses the jω axis (:func:`imaginary_axis_crossing`)."""
+        return imaginary_axis_crossing(self.pd)
+
+    @property
     def min_damping(self) -> float:
         return float(np.min(damping(self.poles)))
 
@@ -80,6 +90,38 @@ def evans_loop(pd: LoopDesign):
     import control
 
     return control.tf([pd.b], [1.0, pd.b * pd.kd, pd.b * pd.kp, 0.0])
+
+
+def imaginary_axis_crossing(pd: LoopDesign) -> tuple[float, float] | None:
+    """(k_I, ω): the gain at which a branch of the root locus of 1 + k_I·N(s)/D(s) = 0 (guide
+    §7.1, N = b, D = s(s² + b k_D s + b k_P)) crosses the imaginary axis, and where (rad/s); None
+    if no branch crosses at a positive gain. Past it the loop is unstable.
+
+    s = jω is a closed-loop pole at k when D(jω) + k N(jω) = 0, i.e. k = −D(jω)/N(jω) is real and
+    positive: ω is a positive real root of Im(D(jω)·conj N(jω)), a polynomial in ω. This works
+    from the locus's own condition, not from Routh–Hurwitz's closed form for the cubic
+    (k = b k_D k_P, ω = √(b k_P)), which the tests use to check it."""
+    num = np.poly1d([pd.b])
+    den = np.poly1d([1.0, pd.b * pd.kd, pd.b * pd.kp, 0.0])
+
+    def at_jw(poly: np.poly1d) -> tuple[np.poly1d, np.poly1d]:
+        # poly(jω) = Σ c_n j^n ω^n, split into real and imaginary polynomials in ω
+        re, im = np.zeros(poly.order + 1), np.zeros(poly.order + 1)
+        for n, c in enumerate(poly.coeffs[::-1]):
+            (re if n % 2 == 0 else im)[n] = c * (-1) ** (n // 2)
+        return np.poly1d(re[::-1]), np.poly1d(im[::-1])
+
+    dr, di = at_jw(den)
+    nr, ni = at_jw(num)
+    best = None
+    for w in np.roots((di * nr - dr * ni).coeffs):
+        if abs(w.imag) > 1e-9 * max(1.0, abs(w)) or w.real <= 1e-12:
+            continue
+        w = float(w.real)
+        k = -complex(dr(w) + 1j * di(w)) / complex(nr(w) + 1j * ni(w))
+        if abs(k.imag) <= 1e-9 * abs(k) and k.real > 0 and (best is None or k.real < best[0]):
+            best = (float(k.real), w)
+    return best
 
 
 def _min_zeta_at(pd: LoopDesign, ki: float) -> float:

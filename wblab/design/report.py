@@ -45,7 +45,9 @@ def pid_entries(pid) -> dict:
         out[f"poles_{name}"] = pole_pairs(integ.poles)
         out[f"min_zeta_{name}"] = integ.min_damping
         out[f"criterion_{name}"] = integ.criterion
-        out[f"stable_{name}"] = bool(max(z.real for z in integ.poles) < 0)
+        out[f"stable_{name}"] = integ.stable
+        cross = integ.crossing  # the largest stable k_I, where a branch crosses the jω axis
+        out[f"ki_crossing_{name}"] = cross[0] if cross else None
         st = integ.step  # eq. 7.1's step, exact; None when unstable or without an integrator
         out[f"overshoot_pid_{name}"] = st.overshoot_pct if st else None
         out[f"settling_pid_{name}"] = st.settling_time if st else None

@@ -1,0 +1,113 @@
+"""Lab 7's root-locus picture: units, equal aspect, arrows of increasing gain, the jω-crossing
+gain (checked against Routh–Hurwitz and python-control), and the unstable-k_I flag."""
+
+import subprocess
+import sys
+
+import control
+import numpy as np
+import pytest
+from cli_helpers import run
+
+from wblab.design.pid import design_pid, imaginary_axis_crossing
+from wblab.design.presets import slc_design
+from wblab.design.slc import design_slc
+from wblab.params import Params
+from wblab.viz.plots import _figure_module
+from wblab.viz.rlocus import root_locus_figure
+
+P = Params()
+DESIGNS = {
+    "default": lambda: slc_design(P),
+    "exact limits, ζ 0.9": lambda: design_slc(P, 0.5, 0.9, 0.5, 0.9, 0.9, 0.9, "exact", 5.0),
+    "slow pitch": lambda: design_slc(P, 1.0, 0.5, 0.3, 0.7, 0.6, 0.8, "guide", 5.0),
+}
+
+
+@pytest.fixture
+def figure():
+    figs = []
+
+    def make(pid):
+        fig = root_locus_figure(pid)
+        figs.append(fig)
+        return fig
+
+    yield make
+    for f in figs:
+        _figure_module().close(f)
+
+
+@pytest.mark.parametrize("which", DESIGNS)
+def test_crossing_gain_is_routh_hurwitz_and_python_controls(which):
+    slc = DESIGNS[which]()
+    for pd in (slc.pitch, slc.yaw):
+        k, w = imaginary_axis_crossing(pd)
+        # Routh–Hurwitz on s³ + a2 s² + a1 s + b k: marginal when a2·a1 = b k, at ω² = a1
+        a2, a1 = pd.b * pd.kd, pd.b * pd.kp
+        assert k == pytest.approx(a2 * a1 / pd.b, rel=1e-9)
+        assert w == pytest.approx(np.sqrt(a1), rel=1e-9)
+        loop = control.tf([pd.b], [1.0, a2, a1, 0.0])
+        poles = control.feedback(k * loop, 1).poles()
+        assert np.min(np.abs(poles - 1j * w)) < 1e-6 * w  # a pole on the axis, at ±jω
+        assert np.max(control.feedback(0.99 * k * loop, 1).poles().real) < 0
+        assert np.max(control.feedback(1.01 * k * loop, 1).poles().real) > 0
+
+
+def _gain_at(pd, s):
+    # the locus condition: s is a closed-loop pole at k = −D(s)/N(s)
+    return (-(s * (s * s + pd.b * pd.kd * s + pd.b * pd.kp)) / pd.b).real
+
+
+def test_default_figure_units_aspect_arrows_and_crossing(figure):
+    pid = design_pid(slc_design(P))
+    fig = figure(pid)
+    for ax, integ in zip(fig.axes, (pid.pitch, pid.yaw)):
+        assert "rad/s" in ax.get_xlabel() and "rad/s" in ax.get_ylabel()
+        assert ax.get_aspect() == 1.0  # equal: the ζ line at its true angle
+        arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
+        assert len(arrows) >= 6  # at least two on each of the three branches
+        for a in arrows:
+            tail, head = complex(*a.xyann), complex(*a.xy)
+            assert _gain_at(integ.pd, head) > _gain_at(integ.pd, tail) >= 0  # k_I increasing
+        k, w = integ.crossing
+        (marker,) = [ln for ln in ax.get_lines() if ln.get_label().startswith("jω crossing")]
+        assert sorted(marker.get_ydata()) == pytest.approx([-w, w])
+        assert f"{k:.4g}" in marker.get_label()
+        assert not any("UNSTABLE" in t.get_text() for t in ax.texts)
+        assert not any(ln.get_marker() == "X" for ln in ax.get_lines())
+        assert any("(stable)" in ln.get_label() for ln in ax.get_lines())
+    fig.canvas.draw()
+    assert fig.get_size_inches()[0] * fig.dpi >= 800
+
+
+def test_an_unstable_ki_is_flagged_on_its_panel_only(figure):
+    pid = design_pid(slc_design(P), ki_theta=60.0)
+    assert not pid.pitch.stable and pid.yaw.stable
+    fig = figure(pid)
+    pitch, yaw = fig.axes[:2]
+    (flag,) = [ln for ln in pitch.get_lines() if ln.get_marker() == "X"]
+    assert "UNSTABLE" in flag.get_label() and flag.get_color() == "tab:red"
+    assert np.max(flag.get_xdata()) > 0  # the flagged poles include the right half-plane pair
+    note = [t.get_text() for t in pitch.texts if "UNSTABLE" in t.get_text()]
+    assert note and f"{pid.pitch.crossing[0]:.4g}" in note[0]
+    assert not any("UNSTABLE" in t.get_text() for t in yaw.texts)
+
+
+def test_cli_warns_with_the_crossing_gain():
+    bad = run("design", "pid", "--ki-theta", "60")
+    assert bad.exit_code == 0
+    k, _ = imaginary_axis_crossing(slc_design(P).pitch)
+    warn = " ".join(bad.stdout.split())
+    assert "warning: the pitch loop is unstable at k_I = 60" in warn
+    assert f"crosses the jω axis at k_I = {k:.5g}" in warn
+    good = run("design", "pid")
+    assert good.exit_code == 0 and "unstable" not in good.stdout
+
+
+def test_design_pid_without_plot_imports_no_heavy_library():
+    code = ("import sys\nfrom wblab.cli.app import app\nsys.argv = ['wblab', 'design', 'pid', "
+            "'--ki-theta', '60']\ntry:\n    app()\nexcept SystemExit:\n    pass\n"
+            "print('HEAVY', [m for m in ('scipy', 'control', 'matplotlib') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert "HEAVY []" in out.stdout, out.stdout + out.stderr
