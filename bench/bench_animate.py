@@ -20,7 +20,6 @@ import numpy as np
 from wblab.params import Params
 from wblab.trajectory import Trajectory
 from wblab.viz import animate
-from wblab.viz.scene import WhirlybirdScene, file_figure
 
 
 def sample_run(seconds: float, ts: float = 0.01) -> Trajectory:
@@ -39,8 +38,9 @@ def naive_gif(traj: Trajectory, path: Path, params: Params, fps: float, limit: i
     gif = animate.GifFrames(fps)
     indices = animate.frame_indices(traj.t, fps)[:limit]
     for i in indices:
-        scene = WhirlybirdScene(params, file_figure(animate.MOVIE_SIZE, animate.MOVIE_DPI))
+        scene, panel = animate.movie_scene(traj, params, inset=True)  # the library's frame
         scene.update(*traj.x[i, :3], t=traj.t[i], ref=tuple(traj.ref[i]))
+        panel.update(traj.t[i])
         gif.grab(scene.fig)
     gif.save(path)
     return len(indices)
@@ -64,7 +64,8 @@ def main() -> None:
         m = naive_gif(traj, out / "naive.gif", params, args.fps, limit)
         naive = (time.perf_counter() - t0) / m
         size = (out / "in_place.gif").stat().st_size
-    print(f"{args.seconds:g} s run at {args.fps:g} fps, 480x400 GIF ({size / 1e6:.1f} MB)")
+    w, h = (round(v * animate.MOVIE_DPI) for v in animate.MOVIE_SIZE)
+    print(f"{args.seconds:g} s run at {args.fps:g} fps, {w}x{h} GIF with the inset ({size / 1e6:.1f} MB)")
     print(f"in place (wblab.viz.animate): {n:4d} frames, {1e3 * in_place:6.1f} ms/frame")
     print(f"naive rebuild per frame:      {m:4d} frames, {1e3 * naive:6.1f} ms/frame")
     print(f"speed-up: {naive / in_place:.1f}x")

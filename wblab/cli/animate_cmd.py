@@ -16,7 +16,7 @@ _ANIMATE_HELP = (
     "Draw the 3D whirlybird (guide Lab 1): one pose from --phi/--theta/--psi (degrees), or a run "
     "written by `wblab simulate --out` (--trajectory). With --out the picture (.png, .svg, .pdf) "
     "or animation (.gif, .mp4; .mp4 needs ffmpeg) goes to a file; without it a window opens, with "
-    "sliders for a pose or play/pause for a run. Frame: i along the rod to the head, j right, "
+    "sliders for a pose or play/pause for a run. Pictures and animations are 800×600; an animation has, by default, an inset under the whirlybird with the PWM u_l, u_r against their [0, 100] limits and the force F and torque τ over the run, a cursor at the frame's time (--no-inset leaves only the whirlybird). Frame: i along the rod to the head, j right, "
     "k down; R = Rz(ψ)Ry(θ)Rx(φ). The left rotor is red, the right one green.\n\n"
     "Examples: wblab animate --phi 20 --theta 10 --psi 30 --out pose.png;  "
     "wblab animate --trajectory run.csv --out run.gif --speed 2"
@@ -52,6 +52,10 @@ def animate(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     interactive: bool = typer.Option(
         False, "--interactive", "-i", help="Fly it live with F and τ sliders (= `wblab fly`)."),
+    inset: Optional[bool] = typer.Option(
+        None, "--inset/--no-inset",
+        help="A run's animation: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a "
+             "moving cursor, under the whirlybird (default: on)."),
     kinematics: Optional[Path] = typer.Option(
         None, "--kinematics",
         help="Your own kinematics.py (Lab 1): its key_points(phi, theta, psi, params), run in the "
@@ -74,6 +78,10 @@ def animate(
     if trajectory and posed:
         raise WblabError(f"{posed[0]}: a pose cannot be combined with --trajectory (the run sets "
                          "the angles)")
+    if inset is not None and not trajectory:
+        flag = "--inset" if inset else "--no-inset"
+        raise WblabError(f"{flag}: the inset plots a run's PWM, F and τ over time; give "
+                         "--trajectory (a pose has no run)")
     if kinematics is not None and out is None:
         raise WblabError("--kinematics draws your key points into a file: give --out (a .png for "
                          "a pose, a .gif or .mp4 for a run)")
@@ -84,7 +92,7 @@ def animate(
         fly_window(p)
         return
     if trajectory:
-        _run(p, trajectory, out, fps, speed, kinematics)
+        _run(p, trajectory, out, fps, speed, kinematics, inset is not False)
         return
     rad = [math.radians(v or 0.0) for v in (phi, theta, psi)]
     if out is None:
@@ -124,7 +132,7 @@ def _your_key_points(path: Path, p, poses):
 
 
 def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float,
-         kinematics: Optional[Path] = None) -> None:
+         kinematics: Optional[Path] = None, inset: bool = True) -> None:
     from wblab.trajectory import read_csv
 
     traj = read_csv(trajectory)
@@ -134,11 +142,12 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float,
         play_trajectory(traj, p, fps, speed)
         return
     yours = _your_key_points(kinematics, p, traj.x[:, :3]) if kinematics is not None else None
-    n = write_animation(traj, out, p, fps, speed, yours)
+    n = write_animation(traj, out, p, fps, speed, yours, inset)
     typer.echo(f"wrote animation: {out} ({n} frames at {fps:g} fps, {speed:g}× speed)")
 
 
-def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0, yours=None) -> int:
+def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0, yours=None,
+                    inset: bool = True) -> int:
     """Write ``traj`` as a GIF/MP4 with a progress bar on stderr (also used by ``simulate
     --animate``); returns the number of frames. Prints nothing on stdout (``--json`` stays JSON)."""
     from wblab.cli.common import progress_bar
@@ -147,7 +156,8 @@ def write_animation(traj, out: Path, p, fps: float = 20.0, speed: float = 1.0, y
     # On stderr, like any progress meter, and only on a terminal: a log or a pipe gets just the
     # one "wrote" line.
     with progress_bar("writing frames") as progress:
-        n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress, yours=yours)
+        n = animate_trajectory(traj, out, p, fps=fps, speed=speed, progress=progress, yours=yours,
+                               inset=inset)
     return n
 
 

@@ -53,7 +53,13 @@ def simulate(
     seed: int = typer.Option(0, "--seed", help="Seed of the sensor noise (encoders and the IMU's gyros)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the run as CSV (SI units)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of angles and PWM."),
-    animate: Optional[Path] = typer.Option(None, "--animate", help="Also write the 3D animation (.gif or .mp4)."),
+    animate: Optional[Path] = typer.Option(
+        None, "--animate",
+        help="Also write the 3D animation (.gif or .mp4, 800×600, with the PWM/F/τ inset)."),
+    inset: bool = typer.Option(
+        True, "--inset/--no-inset",
+        help="--animate: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a moving "
+             "cursor under the whirlybird."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as one JSON object."),
     dynamics: Optional[Path] = typer.Option(
         None, "--dynamics",
@@ -123,7 +129,7 @@ def simulate(
     if animate:
         from wblab.cli.animate_cmd import write_animation
 
-        write_animation(traj, animate, p)
+        write_animation(traj, animate, p, inset=inset)
     summary = summarize(traj, th_sig, psi_sig)
     if yours is not None:
         summary["your_model"] = _difference(traj, yours, dynamics)

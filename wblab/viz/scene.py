@@ -35,7 +35,7 @@ _AMBIENT = 0.45
 VIEW = {"elev": 22.0, "azim": -70.0}
 
 
-def file_figure(figsize: tuple[float, float] = (6.0, 5.0), dpi: float = 100):
+def file_figure(figsize: tuple[float, float] = (8.0, 6.0), dpi: float = 100):
     """A figure drawn by Agg, outside pyplot: no window, no global state, its renderer reused."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -108,7 +108,7 @@ class WhirlybirdScene:
                                  mfc="none", markevery=[1])
         # A student's own key_points (animate --kinematics): counterweight, pivot, head, rotors.
         (self._yours,) = ax.plot([], [], [], "-o", color="magenta", lw=1.6, ms=5, alpha=0.9)
-        self._label = self.fig.text(0.02, 0.97, "", va="top", family="monospace", fontsize=9)
+        self._label = self.fig.text(0.02, 0.97, "", va="top", family="monospace", fontsize=10)
         self.update(0.0, 0.0, 0.0)
 
     @property
