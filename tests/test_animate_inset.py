@@ -121,3 +121,35 @@ def test_simulate_animate_takes_the_inset_flag(tmp_path):
     assert r.exit_code == 0, r.stderr
     with Image.open(gif) as im:
         assert im.size == (800, 600) and im.n_frames == 7  # 0.3 s at 20 fps, both ends
+
+
+def test_at_writes_one_frame_with_the_inset(tmp_path):
+    csv, png = tmp_path / "run.csv", tmp_path / "frame.png"
+    _run(1.0).write_csv(csv)
+    r = run("animate", "-t", csv, "--at", "0.434", "-o", png)
+    assert r.exit_code == 0, r.stderr
+    assert "t = 0.43 s" in r.stdout  # the nearest recorded sample
+    with Image.open(png) as im:
+        assert im.size == (800, 600)
+        still = np.asarray(im.convert("L"), dtype=float)
+    r = run("animate", "-t", csv, "--at", "0.434", "-o", tmp_path / "bare.png", "--no-inset")
+    with Image.open(tmp_path / "bare.png") as im:
+        bare = np.asarray(im.convert("L"), dtype=float)
+    bottom = slice(int(0.8 * 600), 600)
+    assert np.abs(still[bottom] - bare[bottom]).mean() > 1.0  # the inset is what differs
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--at", "5"], "--at: expected a time in [0, 1]"),
+    (["--at", "0.5", "--out", "{tmp}/x.gif"], "--at writes one frame"),
+    (["--phi", "3", "--at", "0.5"], "--at: writes one frame"),
+])
+def test_at_bad_input_is_one_line(tmp_path, args, needle):
+    csv = tmp_path / "run.csv"
+    _run(1.0).write_csv(csv)
+    args = [a.format(tmp=tmp_path) for a in args]
+    if "--phi" not in args:
+        args = ["-t", str(csv)] + args
+    if "--out" not in args:
+        args += ["--out", str(tmp_path / "x.png")]
+    assert_one_line_error(run("animate", *args), needle)

@@ -52,6 +52,10 @@ def animate(
     params_file: Optional[Path] = typer.Option(None, "--params", help=PARAMS_HELP),
     interactive: bool = typer.Option(
         False, "--interactive", "-i", help="Fly it live with F and τ sliders (= `wblab fly`)."),
+    at: Optional[float] = typer.Option(
+        None, "--at",
+        help="With --trajectory and a picture --out (.png, .svg, .pdf): write only the frame at "
+             "this time (s), with the inset, instead of an animation."),
     inset: Optional[bool] = typer.Option(
         None, "--inset/--no-inset",
         help="A run's animation: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a "
@@ -82,6 +86,9 @@ def animate(
         flag = "--inset" if inset else "--no-inset"
         raise WblabError(f"{flag}: the inset plots a run's PWM, F and τ over time; give "
                          "--trajectory (a pose has no run)")
+    if at is not None and not (trajectory and out is not None):
+        raise WblabError("--at: writes one frame of a run as a picture; give --trajectory and "
+                         "--out FILE.png")
     if kinematics is not None and out is None:
         raise WblabError("--kinematics draws your key points into a file: give --out (a .png for "
                          "a pose, a .gif or .mp4 for a run)")
@@ -92,6 +99,15 @@ def animate(
         fly_window(p)
         return
     if trajectory:
+        if at is not None:
+            if kinematics is not None:
+                raise WblabError("--at: one frame draws no key points; drop --kinematics")
+            from wblab.trajectory import read_csv
+            from wblab.viz.animate import render_frame
+
+            shown = render_frame(read_csv(trajectory), out, p, at, inset is not False)
+            typer.echo(f"wrote frame: {out} (t = {shown:.2f} s)")
+            return
         _run(p, trajectory, out, fps, speed, kinematics, inset is not False)
         return
     rad = [math.radians(v or 0.0) for v in (phi, theta, psi)]

@@ -227,7 +227,8 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in MOVIE_SUFFIXES:
-        raise WblabError(f"--out: {path}: an animation must end in .gif or .mp4")
+        raise WblabError(f"--out: {path}: an animation must end in .gif or .mp4 (--at T writes "
+                         "the frame at time T as a picture)")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -249,6 +250,38 @@ def animate_trajectory(traj: Trajectory, path: Path | str, params: Params, fps: 
     except (OSError, subprocess.CalledProcessError) as exc:
         raise WblabError(f"--out: {path}: cannot write the animation ({exc})") from None
     return total
+
+
+def _picture_suffix(path: Path | str, flag: str = "--out") -> None:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    supported = FigureCanvasBase.get_supported_filetypes()
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in supported or f".{suffix}" in MOVIE_SUFFIXES:
+        raise WblabError(f"{flag}: {path}: --at writes one frame as a picture, ending in "
+                         f"{', '.join('.' + k for k in sorted(supported) if k != 'gif')} "
+                         "(drop --at for an animation)")
+
+
+def render_frame(traj: Trajectory, path: Path | str, params: Params, at: float,
+                 inset: bool = True) -> float:
+    """Write the animation's frame at time ``at`` (s; the nearest recorded sample) as a picture,
+    800 × 600 with the inset as in the GIF (``animate --trajectory … --at T``): a still for a
+    report or a lab page. Returns the time of the sample shown."""
+    t = traj.t
+    if not (math.isfinite(at) and t[0] - 1e-9 <= at <= t[-1] + 1e-9):
+        raise WblabError(f"--at: expected a time in [{t[0]:g}, {t[-1]:g}] s (the run's), got {at:g}")
+    _picture_suffix(path)
+    i = int(np.argmin(np.abs(t - at)))
+    scene, panel = movie_scene(traj, params, inset)
+    angles, extra = _pose_at(traj, i)
+    scene.update(*angles, **extra)
+    if panel is not None:
+        panel.update(extra["t"])
+    from wblab.viz.plots import save_figure
+
+    save_figure(scene.fig, path)
+    return float(t[i])
 
 
 def movie_scene(traj: Trajectory, params: Params, inset: bool = True):
