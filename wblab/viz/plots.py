@@ -36,6 +36,7 @@ def save_figure(fig, path: Path | str) -> None:
 # which equations flew (the simplified model of Lab 2 holds θ̈ = 0).
 MODEL_TITLES = {"full": "full model (eq. 3.3)", "simplified": "simplified model (Lab 2, θ̈ = 0)"}
 _REF_COLUMN = {"theta": 0, "psi": 1}
+_SYMBOLS = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 
 
 def model_title(traj: Trajectory) -> str:
@@ -100,8 +101,10 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
     for ax in axes:
         ax.grid(True, alpha=0.3)
         _outside_legend(ax)
+    ignored = "" if any(uses_reference(traj, n) for n in _REF_COLUMN) else \
+        " (reads no reference, so none is drawn)"
     fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')} on the "
-                          f"{model_title(traj)}")
+                          f"{model_title(traj)}{ignored}")
     return fig
 
 
@@ -119,16 +122,17 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
     for ax, name, col, ref_col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2), (None, 0, 1)):
-        ax.plot(ref.t, deg(ref.x[:, col]), label=f"{name}: reference plant")
-        ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{name}: your model")
+        sym = _SYMBOLS[name]
+        ax.plot(ref.t, deg(ref.x[:, col]), label=f"{sym}: reference plant")
+        ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{sym}: your model")
         if ref_col is not None and uses_reference(ref, name):
-            ax.plot(ref.t, deg(ref.ref[:, ref_col]), ":", color="0.4", label=f"{name} command")
-        ax.set_ylabel(f"{name} (deg)")
+            ax.plot(ref.t, deg(ref.ref[:, ref_col]), ":", color="0.4", label=f"{sym}_c (command)")
+        ax.set_ylabel(f"{sym} (deg)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     ax = axes[3]
     for name, col in (("phi", 0), ("theta", 1), ("psi", 2)):
-        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{name}")
+        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{_SYMBOLS[name]}")
     ax.set_ylabel("yours − reference (deg)")
     ax.set_xlabel("t (s)")
     ax.grid(True, alpha=0.3)
