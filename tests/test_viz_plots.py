@@ -134,3 +134,15 @@ def test_simulate_plot_cli_writes_the_picture(tmp_path):
 
     with Image.open(png) as im:
         assert im.size[0] >= 800 and im.size[1] >= 800
+
+
+def test_a_students_own_attributes_of_those_names_are_not_taken_for_wblabs(tmp_path):
+    # a student may name things references or begin_log; simulate neither calls nor trusts them
+    src = tmp_path / "controller.py"
+    src.write_text("class Controller:\n    references = ()\n    phi_c_limit = 0.1\n"
+                   "    def __init__(self, params, ts): pass\n"
+                   "    def begin_log(self): raise RuntimeError('not for wblab')\n"
+                   "    def update(self, t, state, ref): return 50.0, 50.0\n")
+    traj, _ = _fly(str(src), duration=0.2)
+    assert "references" not in traj.meta and "phi_c_limit" not in traj.meta
+    assert traj.signals == {}

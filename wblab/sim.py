@@ -122,8 +122,10 @@ def simulate(
     refs = np.empty((n, 2))
     update = controller.update
     # The controller's own signals (the cascade's φ_c) are kept by the controller itself, so the
-    # loop below pays nothing for them: one call before the run, one after.
-    begin_log = getattr(controller, "begin_log", None)
+    # loop below pays nothing for them: one call before the run, one after. Only wblab's own
+    # controllers are asked (a student's class may use these names for something else).
+    own = type(controller).__module__.startswith("wblab.")
+    begin_log = getattr(controller, "begin_log", None) if own else None
     if begin_log is not None:
         begin_log()
     # one comparison a period on the hot path; without a bar, a tick that never comes
@@ -165,7 +167,7 @@ def simulate(
     meta = {"model": model, "ts": ts, "substeps": substeps, "params": params.name,
             "theta_ref": theta_ref.describe(), "psi_ref": psi_ref.describe(), "controller": name}
     for key in ("references", "phi_c_limit"):
-        if getattr(controller, key, None) is not None:
+        if own and getattr(controller, key, None) is not None:
             meta[key] = getattr(controller, key)
     signals = controller.end_log() if begin_log is not None else {}
     return Trajectory(t=t_arr, x=xs, u=us, ref=refs, u_cmd=cmds, meta=meta, signals=signals)
