@@ -7,7 +7,7 @@ from PIL import Image
 
 from wblab.params import Params
 from wblab.trajectory import Trajectory
-from wblab.viz.animate import ForceInset, animate_trajectory, movie_scene, render_pose
+from wblab.viz.animate import animate_trajectory, movie_scene, render_pose
 
 P = Params()
 
@@ -153,3 +153,18 @@ def test_at_bad_input_is_one_line(tmp_path, args, needle):
     if "--out" not in args:
         args += ["--out", str(tmp_path / "x.png")]
     assert_one_line_error(run("animate", *args), needle)
+
+
+def test_the_window_players_inset_follows_the_frames():
+    from wblab.viz.animate import ForceInset, trajectory_player
+    from wblab.viz.scene import WhirlybirdScene, file_figure
+
+    traj = _run(1.0)
+    fig = file_figure((8, 8), 60)
+    scene = WhirlybirdScene(P, fig, rect=(0.0, 0.38, 1.0, 0.6))
+    panel = ForceInset(fig, traj, P, bottom=0.13)
+    w = trajectory_player(scene, traj, fps=20, panel=panel)
+    for _ in range(4):
+        w["tick"]()
+    assert panel.cursor_time(1) == pytest.approx(0.2)  # frame 4 at 20 fps
+    assert all(ax.get_visible() for ax in panel.panels)  # live panels in a window, not frozen

@@ -58,7 +58,7 @@ def animate(
              "this time (s), with the inset, instead of an animation."),
     inset: Optional[bool] = typer.Option(
         None, "--inset/--no-inset",
-        help="A run's animation: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a "
+        help="A run's animation, frame (--at) or window: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a "
              "moving cursor, under the whirlybird (default: on)."),
     kinematics: Optional[Path] = typer.Option(
         None, "--kinematics",
@@ -155,7 +155,7 @@ def _run(p, trajectory: Path, out: Optional[Path], fps: float, speed: float,
     if out is None:
         from wblab.viz.animate import play_trajectory
 
-        play_trajectory(traj, p, fps, speed)
+        play_trajectory(traj, p, fps, speed, inset)
         return
     yours = _your_key_points(kinematics, p, traj.x[:, :3]) if kinematics is not None else None
     n = write_animation(traj, out, p, fps, speed, yours, inset)

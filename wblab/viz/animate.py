@@ -96,15 +96,15 @@ class ForceInset:
     drawing time, and would otherwise triple a frame's).
     """
 
-    def __init__(self, fig, traj: Trajectory, params: Params) -> None:
+    def __init__(self, fig, traj: Trajectory, params: Params, bottom: float = 0.07) -> None:
         from matplotlib.lines import Line2D
 
         t, u = traj.t, traj.u
         F = params.km * (u[:, 0] + u[:, 1])
         tau = params.d * params.km * (u[:, 0] - u[:, 1])
         self.fig = fig
-        self.pwm = fig.add_axes((0.08, 0.07, 0.37, 0.19))
-        self.force = fig.add_axes((0.56, 0.07, 0.33, 0.19))
+        self.pwm = fig.add_axes((0.08, bottom, 0.37, 0.19))
+        self.force = fig.add_axes((0.56, bottom, 0.33, 0.19))
         ax = self.pwm
         for lim in (0.0, 100.0):
             ax.axhline(lim, color="0.4", ls=":", lw=1.0)
@@ -371,10 +371,10 @@ def pose_viewer(scene: WhirlybirdScene, phi: float = 0.0, theta: float = 0.0,
 
 
 def trajectory_player(scene: WhirlybirdScene, traj: Trajectory, fps: float = 20,
-                      speed: float = 1.0) -> dict:
+                      speed: float = 1.0, panel: ForceInset | None = None) -> dict:
     """A play/pause button and a frame slider under the scene; a timer, started here, steps the
-    frames of :func:`frame_indices` and loops. Returns the widgets, the timer and its callbacks
-    by name."""
+    frames of :func:`frame_indices` and loops; ``panel``'s cursors follow the frames. Returns the
+    widgets, the timer and its callbacks by name."""
     from matplotlib.widgets import Button, Slider
 
     check_rate(fps, speed)
@@ -389,6 +389,8 @@ def trajectory_player(scene: WhirlybirdScene, traj: Trajectory, fps: float = 20,
     def show(k) -> None:
         angles, extra = _pose_at(traj, int(indices[int(k)]))
         scene.update(*angles, **extra)
+        if panel is not None:
+            panel.update(extra["t"])
         fig.canvas.draw_idle()
 
     def tick() -> None:
@@ -417,10 +419,14 @@ def show_pose(params: Params, phi: float = 0.0, theta: float = 0.0, psi: float =
     plt.show()
 
 
-def play_trajectory(traj: Trajectory, params: Params, fps: float = 20, speed: float = 1.0) -> None:
-    """A window that plays ``traj`` in a loop, with play/pause and a frame slider."""
+def play_trajectory(traj: Trajectory, params: Params, fps: float = 20, speed: float = 1.0,
+                    inset: bool = True) -> None:
+    """A window that plays ``traj`` in a loop, with play/pause and a frame slider, and the
+    PWM/F/τ inset of the animations (:class:`ForceInset`, live: the window may be resized)."""
     import matplotlib.pyplot as plt
 
-    scene = WhirlybirdScene(params, window_figure(), rect=(0.0, 0.1, 1.0, 0.84))
-    widgets = trajectory_player(scene, traj, fps, speed)  # noqa: F841  (kept alive while shown)
+    fig = window_figure(figsize=(8.0, 8.0) if inset else (7.0, 6.5))
+    scene = WhirlybirdScene(params, fig, rect=(0.0, 0.38, 1.0, 0.6) if inset else (0.0, 0.1, 1.0, 0.84))
+    panel = ForceInset(fig, traj, params, bottom=0.13) if inset else None
+    widgets = trajectory_player(scene, traj, fps, speed, panel)  # noqa: F841  (kept alive while shown)
     plt.show()
