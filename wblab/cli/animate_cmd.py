@@ -16,7 +16,11 @@ _ANIMATE_HELP = (
     "Draw the 3D whirlybird (guide Lab 1): one pose from --phi/--theta/--psi (degrees), or a run "
     "written by `wblab simulate --out` (--trajectory). With --out the picture (.png, .svg, .pdf) "
     "or animation (.gif, .mp4; .mp4 needs ffmpeg) goes to a file; without it a window opens, with "
-    "sliders for a pose or play/pause for a run. Pictures and animations are 800×600; an animation has, by default, an inset under the whirlybird with the PWM u_l, u_r against their [0, 100] limits and the force F and torque τ over the run, a cursor at the frame's time (--no-inset leaves only the whirlybird). Frame: i along the rod to the head, j right, "
+    "sliders for a pose or play/pause for a run. Pictures and animations are 800×600; a run "
+    "has, by default, an inset under the whirlybird with the PWM u_l, u_r against their "
+    "[0, 100] limits and the force F and torque τ over the run, a cursor at the frame's time "
+    "(--no-inset leaves only the whirlybird); --at T writes the frame at time T as a picture. "
+    "Frame: i along the rod to the head, j right, "
     "k down; R = Rz(ψ)Ry(θ)Rx(φ). The left rotor is red, the right one green.\n\n"
     "Examples: wblab animate --phi 20 --theta 10 --psi 30 --out pose.png;  "
     "wblab animate --trajectory run.csv --out run.gif --speed 2"
@@ -58,7 +62,8 @@ def animate(
              "this time (s), with the inset, instead of an animation."),
     inset: Optional[bool] = typer.Option(
         None, "--inset/--no-inset",
-        help="A run's animation, frame (--at) or window: the PWM (u_l, u_r, limits [0, 100]) and F, τ over time with a "
+        help="A run's animation, frame (--at) or window: the PWM (u_l, u_r, limits [0, 100]) "
+             "and F, τ over time with a "
              "moving cursor, under the whirlybird (default: on)."),
     kinematics: Optional[Path] = typer.Option(
         None, "--kinematics",
