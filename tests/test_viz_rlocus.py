@@ -111,3 +111,13 @@ def test_design_pid_without_plot_imports_no_heavy_library():
             "print('HEAVY', [m for m in ('scipy', 'control', 'matplotlib') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert "HEAVY []" in out.stdout, out.stdout + out.stderr
+
+
+def test_no_integrator_is_not_called_unstable(figure):
+    # k_I = 0 leaves the PD loop: the pole at the origin is cancelled by eq. 7.1's zero
+    pid = design_pid(slc_design(P), ki_theta=0.0)
+    assert pid.pitch.stable
+    fig = figure(pid)
+    assert not any("UNSTABLE" in t.get_text() for t in fig.axes[0].texts)
+    r = run("design", "pid", "--ki-theta", "0")
+    assert r.exit_code == 0 and "unstable" not in r.stdout

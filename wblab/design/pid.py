@@ -61,8 +61,11 @@ class IntegratorDesign:
 
     @property
     def stable(self) -> bool:
-        """Every closed-loop pole in the open left half-plane."""
-        return bool(np.max(np.real(self.poles)) < 0)
+        """Every closed-loop pole in the open left half-plane. At k_I = 0 the pole at the origin
+        is the integrator's, which is not there (its zero cancels it in eq. 7.1): the PD loop's
+        poles decide."""
+        poles = self.pd.poles if self.ki == 0 else self.poles
+        return bool(np.max(np.real(poles)) < 0)
 
     @property
     def crossing(self) -> tuple[float, float] | None:
