@@ -24,7 +24,8 @@ def grade(
     jobs: Optional[int] = typer.Option(None, "--jobs", "-j", help="Submissions graded in parallel (default: the number of cores).", show_default=False),
     formats: Optional[List[str]] = typer.Option(None, "--format", "-f", help="json | gradescope | csv | canvas | junit; repeat for several, paired with --out."),
     outs: Optional[List[Path]] = typer.Option(None, "--out", "-o", help="Where each --format goes, in order ('-': standard output, the table then goes to stderr)."),
-    report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario and a markdown summary."),
+    report_dir: Optional[Path] = typer.Option(None, "--report-dir", help="Per student: a PNG per scenario, summary.md and a self-contained index.html to hand to the student (hidden checks withheld); for staff: the class index.html (every student, sortable, statistics) and the class summary.md."),
+    show_hidden: bool = typer.Option(False, "--show-hidden", help="With --report-dir: show hidden checks (and the program's output) on each student's pages and pictures too, a staff copy not to hand to students."),
     results_dir: Optional[Path] = typer.Option(None, "--results-dir", help="Per-student results, written as each is known (default wblab-results/<rubric file name without .toml>/)."),
     resume: bool = typer.Option(False, "--resume", help="Skip students whose submission, rubric and wblab version are unchanged."),
     isolation: str = typer.Option("auto", "--isolation", help="auto | bubblewrap | process (see docs/grading.md)."),
@@ -66,6 +67,9 @@ def grade(
         except WblabError as exc:
             raise WblabError(f"--params: {exc}") from None
     rub = load_rubric(rubric, params=machine)
+    if show_hidden and report_dir is None:
+        raise WblabError("--show-hidden: only with --report-dir (it shows the hidden checks on "
+                         "the per-student pages)")
     if resume and report_dir is not None:
         raise WblabError("--resume and --report-dir: the per-student pictures need every flight, "
                          "so nothing could be skipped; run --report-dir without --resume")
@@ -160,10 +164,14 @@ def grade(
 
         per_student = None
         if report_dir is not None:
+            from wblab.grade.reports.html_report import scenario_order, write_student_page
             from wblab.grade.reports.student_report import write_student_report
 
             def per_student(result, trajs):  # as each is known; a failure is that student's
-                write_student_report(report_dir, result, trajs)
+                write_student_report(report_dir, result, trajs, show_hidden=show_hidden)
+                # The page embeds the PNGs just written, in the order the report drew them.
+                write_student_page(report_dir, result, scenario_order(result, trajs),
+                                   show_hidden=show_hidden)
 
         try:
             run, _ = grade_class(subs, rub, jobs=jobs or os.cpu_count(), results_dir=results_dir,
@@ -185,6 +193,11 @@ def grade(
         run.hostname = socket.gethostname()
     except OSError:
         run.hostname = ""
+    stats = None
+    if not (gradescope or prairielearn):  # one submission: no class to describe
+        from wblab.grade.reports.class_stats import class_statistics
+
+        stats = run.statistics = class_statistics(run, subs)
     if results_dir is not None:  # the summary again, with what only the command knows
         from wblab.grade.classroom import ResultStore
 
@@ -196,6 +209,15 @@ def grade(
         from wblab.grade.autograder.prairielearn import write_prairielearn
 
         write_prairielearn(run.students[0], pl_results)
+    class_index = None
+    if report_dir is not None and stats is not None:
+        from wblab.grade.reports.html_report import write_class_report
+
+        try:
+            class_index = write_class_report(report_dir, run, stats)
+        except OSError as exc:  # every student's result and page is already saved
+            raise WblabError(f"--report-dir {report_dir}: cannot write the class report "
+                             f"({exc.strerror or exc})") from None
     _class_table(c, run)
     if resume:
         _resume_line(c, kept, [sub.id for sub in subs if sub.id not in set(kept)])
@@ -205,6 +227,8 @@ def grade(
         c.print(f"wrote prairielearn: {for_terminal(pl_results)}")
     if report_dir is not None:
         c.print(f"wrote per-student reports: {for_terminal(report_dir)}/")
+    if class_index is not None:
+        c.print(f"wrote the class report: {for_terminal(class_index)}")
     c.print(f"results: {for_terminal(results_dir)}/summary.json")
     broken = [s.id for s in run.students if s.infrastructure_error]
     if broken:

@@ -93,6 +93,9 @@ class GradeRun:
     not_graded: list[dict[str, str]] = field(default_factory=list)  # class entries that are no submission
     timestamp: str = ""  # when grading started, UTC, ISO 8601 without zone (JUnit's timestamp)
     hostname: str = ""   # where it ran (JUnit's hostname)
+    # Class statistics (wblab.grade.reports.class_stats), for staff files only: set by the
+    # command after the run; None keeps the key out (a summary written while grading).
+    statistics: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -105,7 +108,7 @@ class GradeRun:
             "not_graded": [dict(n) for n in self.not_graded],
             "timestamp": self.timestamp,
             "hostname": self.hostname,
-        }
+        } | ({"statistics": self.statistics} if self.statistics is not None else {})
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2, allow_nan=False)
