@@ -375,6 +375,13 @@ def class_statistics(run: GradeRun, submissions: Iterable | None = None) -> dict
     return out
 
 
+def new_shape_groups(stats: dict[str, Any]) -> list[list[str]]:
+    """The same-shape groups that are not just an identical group again (identical files are
+    the same program too; a report lists them once)."""
+    identical = [list(g) for g in stats["identical"]]
+    return [g for g in stats["same_shape"] if list(g) not in identical]
+
+
 _MD_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!$])")
 
 
@@ -415,11 +422,11 @@ def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "", md=None
               for r in stats["most_failed"]] or ["- none"]
     lines += ["", "## Identical submissions (same files, byte for byte)", ""]
     lines += [f"- {', '.join(md(i, 200) for i in g)}" for g in stats["identical"]] or ["- none"]
-    lines += ["", "## Same program after renaming and reformatting", ""]
+    lines += ["", "## Same program after renaming and reformatting (besides the identical ones)", ""]
     if not stats["compared"]:
         lines.append("- not compared (the submissions were not at hand)")
     else:
-        lines += [f"- {', '.join(md(i, 200) for i in g)}" for g in stats["same_shape"]] or ["- none"]
+        lines += [f"- {', '.join(md(i, 200) for i in g)}" for g in new_shape_groups(stats)] or ["- none"]
         if stats["not_compared"]:
             lines += ["", "Not compared: " + "; ".join(f"{md(d['id'], 200)} ({md(d['reason'])})"
                                                         for d in stats["not_compared"])]

@@ -35,7 +35,7 @@ from typing import Any, Sequence
 from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
-from wblab.grade.reports.class_stats import check_status
+from wblab.grade.reports.class_stats import check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, fmt_number
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
@@ -375,11 +375,12 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
                  + "</div>\n<h2>The same program after renaming and reformatting</h2>\n"
                  "<p class=\"note\">The graded file's syntax tree with the names it defines replaced "
                  "in order of appearance, comments, docstrings and layout ignored; a changed "
-                 "constant makes another program.</p>\n<div id=\"same-shape\">")
+                 "constant makes another program. Identical submissions (above) are not listed "
+                 "again.</p>\n<div id=\"same-shape\">")
     if not stats["compared"]:
         parts.append("<p>not compared (the submissions were not at hand)</p>\n")
     else:
-        parts.append(_groups_html(stats["same_shape"]))
+        parts.append(_groups_html(new_shape_groups(stats)))
         if stats["not_compared"]:
             parts.append("<p>Not compared: " + "; ".join(
                 f"{_h(d['id'], 200)} ({_h(d['reason'], 300)})" for d in stats["not_compared"]) + ".</p>\n")
