@@ -65,6 +65,9 @@ def test_the_class_json_and_the_summary_validate(graded):
         validate(doc, DOCS / "wblab-grade-1.schema.json")
         (entry,) = doc["not_graded"]
         assert set(entry) == {"entry", "reason"} and entry["entry"] == "notes.txt"
+        # the class statistics (validated with the rest): the four students, frank's .py not parsed
+        assert doc["statistics"]["scores"]["count"] + len(doc["statistics"]["scores"]["excluded"]) == 4
+        assert {d["id"] for d in doc["statistics"]["not_compared"]} >= {"frank_syntax"}
         assert "not a submission" in entry["reason"]
 
 
