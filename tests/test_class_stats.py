@@ -206,6 +206,16 @@ def test_the_bundled_near_duplicates_are_reported_as_they_are(tmp_path):
     assert groups == [["alice_good", "mallory", "oscar"]]
     students = [StudentResult(s.id, 0, 100, "ok", "", submission_hash=s.hash) for s in found.submissions]
     assert identical_groups(students) == [["alice_good", "mallory"]]
+    # Neither the order of the submissions nor of the students changes the statistics.
+    stats = class_statistics(_run(students), found.submissions)
+    for seed in range(3):
+        rnd = random.Random(seed)
+        subs, studs = found.submissions[:], students[:]
+        rnd.shuffle(subs)
+        rnd.shuffle(studs)
+        assert class_statistics(_run(studs), subs) == stats
+    assert stats["same_shape"] == [["alice_good", "mallory", "oscar"]]
+    assert stats["not_compared"] == [{"id": "frank_syntax", "reason": "controller.py does not parse"}]
 
 
 # MathScript ---------------------------------------------------------------------------------------

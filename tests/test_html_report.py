@@ -333,7 +333,13 @@ def browser(tmp_path_factory):
         if os.environ.get("CI"):
             pytest.fail(msg + "; CI installs it, so its absence there is a failure")
         pytest.skip(msg)
-    pytest.importorskip("websocket", reason="websocket-client is in the test extra")
+    try:
+        import websocket  # noqa: F401
+    except ImportError:
+        msg = "websocket-client is not installed (pip install -e '.[test]')"
+        if os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
     profile = tmp_path_factory.mktemp("chromium-profile")
     # --no-sandbox: the browser's own sandbox cannot start as root (CI runs as root).
     proc = subprocess.Popen([exe, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",

@@ -150,8 +150,13 @@ def scenario_order(student: StudentResult, trajectories: dict) -> list[str]:
     (its public ``scenario_order`` once it has one, else the private name it has now)."""
     from wblab.grade.reports import student_report as sr
 
-    order = getattr(sr, "scenario_order", None) or getattr(sr, "_scenario_order")
-    return list(order(student, trajectories))
+    order = getattr(sr, "scenario_order", None) or getattr(sr, "_scenario_order", None)
+    if order is not None:
+        return list(order(student, trajectories))
+    # Neither name (the module changed again): its documented rule, rubric order then by name.
+    # A picture named otherwise is simply not found and not embedded, never a wrong one.
+    first = list(dict.fromkeys(c.scenario for c in student.checks if c.scenario in trajectories))
+    return first + sorted(set(trajectories) - set(first))
 
 
 def student_pictures(folder: Path, scenarios: Sequence[str]) -> list[tuple[str, bytes]]:
