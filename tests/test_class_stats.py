@@ -264,3 +264,18 @@ def test_the_class_summary_escapes_what_students_chose():
     text = statistics_markdown(class_statistics(_run(students), []), rubric_name="Lab 6")
     assert r"x\|y\*\<b\>" in text and "<b>" not in text
     assert "Mean:** 10 / 100" in text
+
+
+def test_files_that_cannot_be_compared_are_said_so_and_end_nothing(tmp_path):
+    cls = tmp_path / "cls"
+    for name, text in {"deep": "x = " + "-" * 20000 + "1\n", "nul": "x = 1\0\n", "ok": "x = 1\n",
+                       "ok2": "y = 1  # the same program\n"}.items():
+        (cls / name).mkdir(parents=True)
+        (cls / name / "controller.py").write_text(text)
+    found = discover_class([cls], "python")
+    groups, skipped = shape_groups(found.submissions)
+    assert groups == [["ok", "ok2"]]
+    reasons = {d["id"]: d["reason"] for d in skipped}
+    assert set(reasons) == {"deep", "nul"}
+    assert reasons["nul"] == "controller.py does not parse"
+    assert "controller.py" in reasons["deep"]

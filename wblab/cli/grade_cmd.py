@@ -197,7 +197,11 @@ def grade(
     if not (gradescope or prairielearn):  # one submission: no class to describe
         from wblab.grade.reports.class_stats import class_statistics
 
-        stats = run.statistics = class_statistics(run, subs)
+        try:
+            stats = run.statistics = class_statistics(run, subs)
+        except Exception as exc:  # every grade is saved: a statistic must not lose the reports
+            warning_line(f"the class statistics could not be computed ({type(exc).__name__}: "
+                         f"{exc}); the grades and reports are written without them")
     if results_dir is not None:  # the summary again, with what only the command knows
         from wblab.grade.classroom import ResultStore
 

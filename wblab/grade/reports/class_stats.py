@@ -319,19 +319,19 @@ def submission_shape(sub) -> tuple[str | None, str | None]:
         data = read_regular(path, MAX_SOURCE)
     except Unreadable as exc:
         return None, f"{path.name} {exc}"
+    from wblab.errors import WblabError
+
     try:
         if suffix == ".py":
             shape = "py:" + python_shape(data)
         else:
             shape = "m:" + mathscript_shape(data.decode("utf-8", "replace"))
-    except (SyntaxError, ValueError, RecursionError, MemoryError):
+    except (SyntaxError, ValueError, WblabError):  # WblabError: the MathScript parser's
         return None, f"{path.name} does not parse"
-    except Exception as exc:  # the MathScript parser's error, or anything it did not expect
-        from wblab.errors import WblabError
-
-        if isinstance(exc, WblabError):
-            return None, f"{path.name} does not parse"
-        raise
+    except (RecursionError, MemoryError):
+        return None, f"{path.name} is nested too deeply to compare"
+    except Exception as exc:  # a student's file must never end the class's report
+        return None, f"{path.name} could not be compared ({type(exc).__name__})"
     return hashlib.sha256(shape.encode("utf-8", "surrogatepass")).hexdigest(), None
 
 

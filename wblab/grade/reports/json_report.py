@@ -7,7 +7,8 @@ Shape (keys sorted in the file; lists keep their order)::
      "students": [{"id", "score", "max_score", "verdict", "message", "kind", "isolation",
                    "execution_time", "stdout", "stderr", "submission_hash", "infrastructure_error",
                    "checks": [{"name", "scenario", "score", "max_score", "passed", "measured",
-                               "bound", "message", "visibility", "metric", "signal", "edge_time"}]}]}
+                               "bound", "message", "visibility", "metric", "signal", "edge_time"}]}],
+     "statistics": {...}}   # the class statistics (class_stats.py), when the command computed them
 
 That is :meth:`GradeRun.to_dict` plus a schema tag, with three guarantees: students are sorted by
 id (a run's completion order depends on ``--jobs``; the file must not); NaN and ±Inf never appear
