@@ -251,10 +251,10 @@ def histogram_svg(scores: Sequence[float], max_score: float, bins: int = 10) -> 
     for s in scores:
         k = int(min(max(s / top, 0.0), 1.0) * bins)
         counts[min(k, bins - 1)] += 1
-    w, h, pad, bar = 420, 180, 28, 36
+    w, h, pad, bar = 480, 180, 28, 36
     tallest = max(counts) or 1
     parts = [f"<svg id=\"histogram\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" "
-             f"height=\"{h + 2 * pad}\" role=\"img\" aria-label=\"histogram of the scores\">"]
+             f"height=\"{h + 2 * pad + 16}\" role=\"img\" aria-label=\"histogram of the scores\">"]
     for i, n in enumerate(counts):
         x = pad + i * (bar + 2)
         bh = round(h * n / tallest, 2)
@@ -265,9 +265,14 @@ def histogram_svg(scores: Sequence[float], max_score: float, bins: int = 10) -> 
         if n:
             parts.append(f"<text x=\"{x + bar / 2}\" y=\"{round(pad + h - bh - 4, 2)}\" "
                          f"font-size=\"11\" text-anchor=\"middle\">{n}</text>")
-        parts.append(f"<text x=\"{x + bar / 2}\" y=\"{pad + h + 14}\" font-size=\"10\" "
-                     f"text-anchor=\"middle\">{lo}</text>")
-    parts.append(f"<line x1=\"{pad}\" y1=\"{pad + h}\" x2=\"{pad + bins * (bar + 2)}\" y2=\"{pad + h}\" "
+        parts.append(f"<text x=\"{x}\" y=\"{pad + h + 14}\" font-size=\"10\" "
+                     f"text-anchor=\"middle\">{lo}</text>")  # at the bin's lower edge
+    right = pad + bins * (bar + 2) - 2
+    parts.append(f"<text x=\"{right}\" y=\"{pad + h + 14}\" font-size=\"10\" text-anchor=\"middle\">"
+                 f"{fmt_number(top)}</text>"
+                 f"<text x=\"{pad + bins * (bar + 2) / 2}\" y=\"{pad + h + 28}\" font-size=\"11\" "
+                 "text-anchor=\"middle\">score (the last bar includes the top score)</text>")
+    parts.append(f"<line x1=\"{pad}\" y1=\"{pad + h}\" x2=\"{right}\" y2=\"{pad + h}\" "
                  "stroke=\"#333\"/></svg>")
     return "".join(parts)
 
