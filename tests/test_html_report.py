@@ -23,11 +23,14 @@ import time
 from pathlib import Path
 from urllib.parse import unquote
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from cli_helpers import assert_one_line_error, run
 
 from wblab.grade.reports.class_stats import class_statistics
-from wblab.grade.reports.html_report import (class_html, student_href, student_html,
+from wblab.grade.reports.html_report import (class_html, histogram_svg, student_href, student_html,
                                              write_class_report, write_student_page)
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
@@ -110,6 +113,19 @@ def test_the_same_results_give_the_same_bytes(tmp_path):
             write_student_page(out, s, [])
     for f in sorted(p.relative_to(one) for p in one.rglob("*.html")):
         assert (one / f).read_bytes() == (two / f).read_bytes(), f
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(0, 100, allow_nan=False) | st.sampled_from(
+    [float(np.nextafter(10.0 * k, d)) for k in range(11) for d in (-1, 200)
+     if 0 <= np.nextafter(10.0 * k, d) <= 100] + [10.0 * k for k in range(11)]), max_size=40))
+def test_the_histogram_counts_as_numpy_does(scores):
+    """numpy.histogram's bins are half-open but the last, closed, as the page's are; values a
+    rounding away from an edge are where a plain s / top * bins goes wrong."""
+    svg = histogram_svg(scores, 100.0)
+    counts = [int(c) for c in re.findall(r'class="bin" data-count="(\d+)"', svg)]
+    expected, _ = np.histogram(scores, bins=10, range=(0.0, 100.0))
+    assert counts == expected.tolist()
 
 
 def test_show_hidden_needs_a_report_dir(tmp_path):

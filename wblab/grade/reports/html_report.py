@@ -248,9 +248,15 @@ def histogram_svg(scores: Sequence[float], max_score: float, bins: int = 10) -> 
     bin closed, so a full score counts). Scores outside the range are clipped into the end bins."""
     counts = [0] * bins
     top = max_score if max_score and max_score > 0 else max([*scores, 1.0])
+    edges = [top * i / bins for i in range(bins + 1)]
     for s in scores:
-        k = int(min(max(s / top, 0.0), 1.0) * bins)
-        counts[min(k, bins - 1)] += 1
+        k = min(int(min(max(s / top, 0.0), 1.0) * bins), bins - 1)
+        # s / top * bins rounds: 29.999999999999996 / 100 * 10 is 3.0; the edges decide.
+        while k > 0 and s < edges[k]:
+            k -= 1
+        while k < bins - 1 and s >= edges[k + 1]:
+            k += 1
+        counts[k] += 1
     w, h, pad, bar = 480, 180, 28, 36
     tallest = max(counts) or 1
     parts = [f"<svg id=\"histogram\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" "
