@@ -13,12 +13,49 @@ from wblab.trajectory import CSV_HEADER
 
 
 def test_help_imports_no_heavy_library():
-    code = ("import sys, wblab.cli.app; "
+    code = ("import sys, wblab.cli.app; wblab.cli.app.app; "  # the whole application, every command
             "print([m for m in ('numpy', 'scipy', 'control', 'matplotlib') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
     r = run_process("--help")
     assert r.returncode == 0 and "simulate" in r.stdout
+
+
+def test_each_command_is_registered_by_the_module_the_lazy_app_imports():
+    """``wblab X`` imports X's module alone; the map that says which module that is must be the
+    modules' own registrations, every command in it, none twice."""
+    import importlib
+
+    import typer
+
+    from wblab.cli import app as cli
+
+    seen: dict[str, str] = {}
+    for module in cli.MODULES:
+        t = typer.Typer()
+        importlib.import_module(f"wblab.cli.{module}").register(t)
+        names = [c.name for c in t.registered_commands] + [g.name for g in t.registered_groups]
+        for name in names:
+            assert name not in seen, f"{name} registered by {seen.get(name)} and {module}"
+            seen[name] = module
+    assert seen == cli.COMMAND_MODULE
+    assert cli.command_of(["--debug", "design", "slc"]) == "design"
+    assert cli.command_of(["--help"]) is None and cli.command_of(["dessign"]) is None
+    assert cli.command_of([]) is None and cli.command_of(["--version"]) is None
+
+
+def test_a_command_imports_its_own_module_only_and_prints_what_the_whole_app_prints():
+    code = ("import sys; sys.argv = ['wblab', 'design', 'slc', '--json']\n"
+            "from wblab.cli.app import main, MODULES\n"
+            "try:\n    main()\nexcept SystemExit:\n    pass\n"
+            "print('LOADED', sorted(m for m in MODULES if 'wblab.cli.' + m in sys.modules), file=sys.stderr)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**__import__("os").environ, "COLUMNS": "100"})
+    # design_cmd uses params_cmd's help text; nothing else of the CLI is imported
+    assert "LOADED ['design_cmd', 'params_cmd']" in out.stderr, out.stderr
+    whole = run("design", "slc", "--json")
+    assert whole.exit_code == 0 and "kp_theta" in out.stdout
+    assert json.loads(out.stdout) == json.loads(whole.stdout)
 
 
 def test_params_table_and_json():

@@ -1,22 +1,34 @@
-"""The ``wblab`` typer application: the global options and the list of subcommands."""
+"""The ``wblab`` typer application: the global options and the list of subcommands.
+
+A command's module is imported only when that command runs: ``wblab design slc`` builds an
+application holding ``design`` alone, so it never pays for importing (and typer for building)
+the other eleven (about 40 ms of a 0.25 s command; issue 15). ``wblab --help``, a bare ``wblab``,
+an unknown command and :data:`app` (what the tests and ``python -m`` callers import) hold them all.
+"""
 
 from __future__ import annotations
+
+import functools
+import importlib
 
 import typer
 
 from wblab import __version__
-from wblab.cli import (animate_cmd, answers_cmd, autograder_cmd, check_cmd, design_cmd, export_cmd,
-                       grade_cmd, linearize_cmd, params_cmd, rubrics_cmd, simulate_cmd)
 from wblab.cli.common import STATE
 
-app = typer.Typer(
-    name="wblab",
-    help="Lab tool and autograder for the BYU whirlybird course (labs 1–7).",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-    context_settings={"help_option_names": ["-h", "--help"]},
-)
+# The order of `wblab --help`: the labs' order, then grading.
+MODULES = ("animate_cmd", "params_cmd", "simulate_cmd", "linearize_cmd", "answers_cmd", "design_cmd",
+           "export_cmd", "grade_cmd", "rubrics_cmd", "autograder_cmd", "check_cmd")
+
+# Each top-level command, and the module that registers it (tests/test_cli_foundation.py checks
+# this against what the modules really register).
+COMMAND_MODULE = {"animate": "animate_cmd", "fly": "animate_cmd", "params": "params_cmd",
+                  "simulate": "simulate_cmd", "linearize": "linearize_cmd", "answers": "answers_cmd",
+                  "design": "design_cmd", "export": "export_cmd", "grade": "grade_cmd",
+                  "rubrics": "rubrics_cmd", "autograder": "autograder_cmd", "check": "check_cmd"}
+
+# The root's own flags, which may come before the command (none takes a value).
+_ROOT_FLAGS = ("--debug",)
 
 
 def _version(value: bool) -> None:
@@ -25,7 +37,6 @@ def _version(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
 def _root(
     debug: bool = typer.Option(False, "--debug", help="Show a traceback instead of a one-line error."),
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
@@ -34,10 +45,39 @@ def _root(
     STATE["debug"] = debug
 
 
-# The order of `wblab --help`: the labs' order, then grading.
-for module in (animate_cmd, params_cmd, simulate_cmd, linearize_cmd, answers_cmd, design_cmd, export_cmd,
-               grade_cmd, rubrics_cmd, autograder_cmd, check_cmd):
-    module.register(app)
+@functools.lru_cache(maxsize=None)
+def make_app(only: str | None = None) -> typer.Typer:
+    """The application with every command, or with the command ``only`` alone (its module is
+    the only one imported)."""
+    application = typer.Typer(
+        name="wblab",
+        help="Lab tool and autograder for the BYU whirlybird course (labs 1–7).",
+        no_args_is_help=True,
+        add_completion=False,
+        pretty_exceptions_enable=False,
+        context_settings={"help_option_names": ["-h", "--help"]},
+    )
+    application.callback()(_root)
+    for name in (COMMAND_MODULE[only],) if only in COMMAND_MODULE else MODULES:
+        importlib.import_module(f"wblab.cli.{name}").register(application)
+    return application
+
+
+def command_of(args: list[str]) -> str | None:
+    """The command ``args`` runs (``["--debug", "design", "slc"]`` → ``"design"``), or None when
+    they ask for the root's help or version, or name no known command (all are then needed, for
+    the list of commands or click's "No such command")."""
+    for arg in args:
+        if arg in _ROOT_FLAGS:
+            continue
+        return arg if arg in COMMAND_MODULE else None
+    return None
+
+
+def __getattr__(name: str):
+    if name == "app":  # the whole application, built on first use
+        return make_app(None)  # the same object main() runs for an unknown command
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _click_exceptions():
@@ -130,7 +170,7 @@ def main() -> None:
     usage = _exception_types("UsageError", clicks)
     click_errors = _exception_types("ClickException", clicks)
     try:
-        code = app(standalone_mode=False)
+        code = make_app(command_of(sys.argv[1:]))(standalone_mode=False)
     except no_args as exc:  # `wblab` or `wblab design` alone: the help
         exc.show()
         code = 0
