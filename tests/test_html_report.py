@@ -65,6 +65,23 @@ def test_a_students_page_withholds_hidden_checks_unless_show_hidden():
     assert "SECRET-MESSAGE 7.77" in staff and "PRINTED-LINE" in staff and "Staff copy" in staff
 
 
+def test_a_students_page_gives_measured_values_and_bounds_with_units_and_not_scored_apart():
+    """The page says what summary.md says: each metric's unit beside the number, and a check a
+    stopped scenario skipped as "not scored", never as failed."""
+    from wblab.grade.results import NOT_SCORED
+
+    checks = [CheckResult("rise", "pitch step", 15.0, 15.0, True, 0.7123, 1.0, "rise time 0.712 s ≤ 1 s",
+                          metric="rise_time", signal="theta"),
+              CheckResult("overshoot", "pitch step", 0.0, 10.0, False, 23.5, 15.0, "overshoot 23.5 % > 15 %",
+                          metric="overshoot", signal="theta"),
+              CheckResult("settle", "yaw step", 0.0, 10.0, False, None, 4.0,
+                          f"{NOT_SCORED}: the scenario stopped at t = 2.00 s", metric="settling_time")]
+    page = student_html(StudentResult("s", 15.0, 35.0, "exception", "stopped", checks))
+    assert "0.7123 s" in page and "≤ 1 s" in page and "23.5 %" in page and "≤ 15 %" in page
+    assert '<td class="not_scored">not scored</td>' in page
+    assert page.count('<td class="failed">failed</td>') == 1
+
+
 def test_everything_a_student_chose_is_escaped():
     s = _student(HOSTILE, message='<img src=x onerror="alert(1)"> & co', stdout="</pre><script>1</script>")
     for page in (student_html(s, show_hidden=True), class_html(_run([s]), class_statistics(_run([s])))):

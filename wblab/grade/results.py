@@ -20,6 +20,12 @@ VISIBILITIES = ("visible", "hidden", "after_due_date", "after_published")
 # prerequisite earned nothing): reports that tell "skipped" from "failed" (JUnit) read it.
 NOT_SCORED = "not scored"
 
+
+def is_not_scored(check: "CheckResult") -> bool:
+    """Whether ``check`` was skipped rather than judged (its scenario stopped early, or a
+    prerequisite earned nothing): every report says "not scored" for it, never failed."""
+    return not check.passed and str(check.message).startswith(NOT_SCORED)
+
 # Verdict kinds: "ok" when the code ran to the end of every scenario; else the kind of failure.
 STUDENT_VERDICTS = ("ok", "syntax_error", "import_error", "exception", "timeout", "memory",
                     "bad_output", "killed", "diverged", "no_submission", "infrastructure")

@@ -33,7 +33,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from wblab.grade.results import NOT_SCORED, GradeRun, StudentResult
+from wblab.grade.results import CheckResult, GradeRun, StudentResult, is_not_scored
 
 MOST_FAILED = 5      # how many checks "most failed" lists
 MAX_SOURCE = 1 << 20  # a graded file larger than this is not read for its shape
@@ -57,11 +57,12 @@ def score_statistics(students: Sequence[StudentResult]) -> dict[str, Any]:
             "stdev": statistics.pstdev(values), "min": min(values), "max": max(values)}
 
 
-def check_status(message: str, passed: bool) -> str:
-    """"passed", "failed", or "not_scored" (a message that starts with NOT_SCORED)."""
-    if passed:
+def check_status(c: CheckResult) -> str:
+    """"passed", "failed", or "not_scored" (:func:`wblab.grade.results.is_not_scored`): the keys
+    of the statistics' counts."""
+    if c.passed:
         return "passed"
-    return "not_scored" if str(message).startswith(NOT_SCORED) else "failed"
+    return "not_scored" if is_not_scored(c) else "failed"
 
 
 def check_rates(students: Sequence[StudentResult]) -> list[dict[str, Any]]:
@@ -73,7 +74,7 @@ def check_rates(students: Sequence[StudentResult]) -> list[dict[str, Any]]:
         if s.infrastructure_error:
             continue
         for c in s.checks:
-            counts.setdefault((c.scenario, c.name), Counter())[check_status(c.message, c.passed)] += 1
+            counts.setdefault((c.scenario, c.name), Counter())[check_status(c)] += 1
     order = _rubric_order(students)
     rows = []
     for key in sorted(counts, key=lambda k: (order.get(k, len(order)), k)):

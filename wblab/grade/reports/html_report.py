@@ -36,7 +36,8 @@ from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.class_stats import check_status, new_shape_groups
-from wblab.grade.reports.sanitize import clean_text, fmt_number
+from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
+from wblab.grade.reports.student_report import bound_cell, measured_cell
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
 INDEX = "index.html"
@@ -135,12 +136,15 @@ def _visible(c: CheckResult, show_hidden: bool) -> bool:
 
 def _result_cell(c: CheckResult) -> tuple[str, str]:
     """(css class, text) of a check's result: passed, failed, or not scored."""
-    status = check_status(c.message, c.passed)
+    status = check_status(c)
     return status, {"passed": "passed", "failed": "failed", "not_scored": "not scored"}[status]
 
 
 def _points(value: object) -> str:
-    return fmt_number(value) or "—"
+    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``). The records,
+    ``data-sort`` and the JSON keep every digit."""
+    v = finite_or_none(value)
+    return "—" if v is None else fmt_number(round(v, 2))
 
 
 # The student's page -----------------------------------------------------------------------------
@@ -202,8 +206,8 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
             cls, text = _result_cell(c)
             rows.append(f"<tr><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         f"<td class=\"{cls}\">{text}</td>"
-                        f"<td class=\"num\">{_h(fmt_number(c.measured) or '—')}</td>"
-                        f"<td class=\"num\">{_h(fmt_number(c.bound) or '—')}</td>"
+                        f"<td class=\"num\">{_h(measured_cell(c))}</td>"
+                        f"<td class=\"num\">{_h(bound_cell(c))}</td>"
                         f"<td class=\"num\">{_points(c.score)} / {_points(c.max_score)}</td>"
                         f"<td>{_h(c.message, 1000)}</td></tr>")
         else:

@@ -45,7 +45,7 @@ from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.results import NOT_SCORED, CheckResult, GradeRun, StudentResult
+from wblab.grade.results import CheckResult, GradeRun, StudentResult, is_not_scored
 
 MAX_ATTR = 1_000
 MAX_TEXT = 8_000
@@ -77,7 +77,7 @@ def _check_details(c: CheckResult) -> str:
 
 
 def _not_scored(c: CheckResult) -> bool:
-    return c.measured is None and str(c.message).startswith(NOT_SCORED)
+    return c.measured is None and is_not_scored(c)
 
 
 def _timestamp(run: GradeRun) -> str:

@@ -40,7 +40,7 @@ import textwrap
 import numpy as np
 
 from wblab.grade.reports.sanitize import clean_text, finite_or_none
-from wblab.grade.results import NOT_SCORED, CheckResult
+from wblab.grade.results import CheckResult, is_not_scored
 from wblab.metrics import RISE_LIMITS
 from wblab.trajectory import Trajectory
 
@@ -58,7 +58,7 @@ _STOP_WORDS = {"exception": "exception", "timeout": "timeout", "memory": "memory
 
 def check_status(c: CheckResult) -> str:
     """"passed", "FAILED" or "not scored" (skipped by ``requires`` or a scenario that stopped)."""
-    if c.message.startswith(NOT_SCORED):
+    if is_not_scored(c):
         return "not scored"
     return "passed" if c.passed else "FAILED"
 
