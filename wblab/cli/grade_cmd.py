@@ -37,8 +37,9 @@ def grade(
     roster: Optional[Path] = typer.Option(None, "--roster", help="CSV mapping ids to Canvas ID, SIS login and name for the Canvas CSV (Canvas's gradebook export works)."),
     params_file: Optional[Path] = typer.Option(None, "--params", help="A parameter file (e.g. from `wblab params --km-from-pwm`) for Appendix A: what the scenarios fly and the students' code is told, unless the rubric names files of its own."),
 ) -> None:
-    """Grade a class against a rubric (controllers, or labs 1–4's kinematics.py, dynamics.py and
-    answers.toml); print the class table."""
+    """Grade a class against a rubric (controllers; labs 1–4's kinematics.py, dynamics.py, answers.toml).
+
+    Prints the class table; --format/--out and --report-dir write the reports."""
     from wblab.errors import WblabError
     from wblab.grade.classroom import grade_class
     from wblab.grade.rubric import load_rubric
