@@ -3,6 +3,8 @@
 import math
 
 import control
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 
@@ -151,3 +153,18 @@ def test_linear_cascade_reduces_to_the_design_model_and_matches_the_plant():
     # With the roll loop's own dynamics the linear cascade predicts the plant's yaw rise time.
     assert yaw.cascade["rise_time"] == pytest.approx(yaw.nonlinear["rise_time"], rel=0.05)
     assert abs(yaw.linear["rise_time"] - yaw.nonlinear["rise_time"]) > 0.1
+
+
+@settings(max_examples=60, deadline=None)
+@given(b=st.floats(0.05, 500.0), kp=st.floats(0.01, 50.0), kd=st.floats(0.001, 10.0),
+       gains=st.lists(st.floats(1e-6, 1e3), min_size=1, max_size=20))
+def test_the_batched_locus_is_np_roots_bit_for_bit(b, kp, kd, gains):
+    """The k_I sweep computes every gain's poles in one LAPACK call; each row must be exactly what
+    np.roots gives for that gain (the design's printed numbers must not move)."""
+    from wblab.design.loops import LoopDesign
+    from wblab.design.pid import closed_loop_poles
+
+    pd = LoopDesign("pitch", b, kp, kd)
+    rows = closed_loop_poles(pd, gains)
+    for k, row in zip(gains, rows):
+        assert np.array_equal(row, np.roots([1.0, b * kd, b * kp, b * k]))

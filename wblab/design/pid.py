@@ -127,9 +127,24 @@ def imaginary_axis_crossing(pd: LoopDesign) -> tuple[float, float] | None:
     return best
 
 
-def _min_zeta_at(pd: LoopDesign, ki: float) -> float:
+def closed_loop_poles(pd: LoopDesign, gains) -> np.ndarray:
+    """The poles of Δ_cl(s) = s³ + b k_D s² + b k_P s + b k_I at each k_I of ``gains`` (one row per
+    gain): the eigenvalues of the companion matrices ``np.roots`` builds, all in one LAPACK call,
+    so the sweep costs one call instead of hundreds and the poles are np.roots' to the bit."""
+    gains = np.asarray(gains, dtype=float)
     b = pd.b
-    return float(np.min(damping(np.roots([1.0, b * pd.kd, b * pd.kp, b * ki]))))
+    a = np.zeros((gains.size, 3, 3))
+    a[:, 1, 0] = a[:, 2, 1] = 1.0
+    a[:, 0, 0], a[:, 0, 1], a[:, 0, 2] = -(b * pd.kd), -(b * pd.kp), -(b * gains)
+    return np.linalg.eigvals(a)
+
+
+def _min_zetas(pd: LoopDesign, gains) -> np.ndarray:
+    return np.min(damping(closed_loop_poles(pd, gains)), axis=1)
+
+
+def _min_zeta_at(pd: LoopDesign, ki: float) -> float:
+    return float(_min_zetas(pd, [ki])[0])
 
 
 def largest_ki_with_damping(pd: LoopDesign, zeta_floor: float) -> float:
@@ -150,7 +165,7 @@ def largest_ki_with_damping(pd: LoopDesign, zeta_floor: float) -> float:
     # b k_P · ω_n sets the scale of k_I (k_I has units of k_P per second).
     scale = pd.kp * pd.wn
     gains = np.logspace(-6, 3, 400) * scale
-    zetas = np.array([_min_zeta_at(pd, k) for k in gains])
+    zetas = _min_zetas(pd, gains)
     below = np.nonzero(zetas < zeta_floor)[0]
     if len(below) == 0:
         raise WblabError(f"{pd.loop}: the damping never falls to {zeta_floor:g} on the locus")
