@@ -126,6 +126,33 @@ def test_in_process_grading_leaves_no_module_or_path_behind():
                 if str(ROOT / "labs") in (getattr(sys.modules[m], "__file__", None) or "")}
 
 
+def test_in_process_grading_puts_back_a_module_it_replaced(tmp_path, monkeypatch):
+    """A ``controller`` (or helper) module the caller had loaded before is the caller's again
+    afterwards, also when the reference fails at import: the reference registers its own under
+    the same name while it runs."""
+    import sys
+    import types
+
+    from wblab.grade.inprocess import grade_trusted
+    from wblab.grade.rubric import load_rubric
+    from wblab.grade.submissions import discover
+
+    mine = {n: types.ModuleType(n) for n in ("controller", "wbhelp")}
+    for name, mod in mine.items():
+        monkeypatch.setitem(sys.modules, name, mod)
+    good = tmp_path / "good"
+    good.mkdir()
+    shutil.copyfile(ROOT / "labs" / "lab6" / "controller.py", good / "controller.py")
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "controller.py").write_text("import sys\nsys.modules['wbhelp'] = sys\nraise ValueError('no')\n")
+    rubric = load_rubric(ROOT / "rubrics" / "lab6.toml")
+    for folder, score in ((good, rubric.max_score), (bad, 0)):
+        (sub,) = discover([folder], rubric.submission_kind)
+        assert grade_trusted(sub, rubric).score == score
+        assert all(sys.modules[n] is m for n, m in mine.items()), folder.name
+
+
 def test_check_reports_the_same_lines_sequential_and_sandboxed():
     """``--jobs 1 --isolation auto`` (one lab at a time, each solution in the sandbox) prints
     exactly what the default (labs in parallel, solutions in process) prints."""

@@ -103,17 +103,22 @@ class _Trusted:
 def _restored_import_state(root: str):
     """Undo what running a file as a module does to the interpreter (``exec_module`` puts its
     folder first on ``sys.path`` and registers the module): the next reference must not import
-    this one's helpers, nor find ``controller`` already loaded."""
-    path, before = list(sys.path), set(sys.modules)
+    this one's helpers, nor find ``controller`` already loaded. A module the caller had under a
+    name the reference took (``exec_module`` registers ``controller`` whether or not one is
+    loaded) is put back, not left replaced by the reference's."""
+    path, before = list(sys.path), dict(sys.modules)
     try:
         yield
     finally:
         sys.path[:] = path
         inside = os.path.realpath(root) + os.sep
-        for name in set(sys.modules) - before:
-            mod = sys.modules.get(name)
+        for name, mod in list(sys.modules.items()):
+            if name in before and before[name] is mod:
+                continue
             file = getattr(mod, "__file__", None) or ""
-            if not file or os.path.realpath(file).startswith(inside):
+            if name in before:
+                sys.modules[name] = before[name]
+            elif not file or os.path.realpath(file).startswith(inside):
                 sys.modules.pop(name, None)
 
 
