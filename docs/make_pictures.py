@@ -4,7 +4,8 @@
     python docs/make_pictures.py lab6-yaw.png lab7-rootlocus.png
     python docs/make_pictures.py --list     # which command makes which picture, nothing run
     python docs/make_pictures.py --outputs  # also diff each command's printed output against
-                                            # the page's text block under it (pages untouched)
+                                            # the page's text block under it (pages untouched;
+                                            # exit status 1 when one differs)
 
 Where the commands come from, so a page's command and its picture cannot drift apart:
 
@@ -182,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
         for job in chosen:
             print(f"{job.name}  ({job.page})\n" + "".join(f"    {c}\n" for c in job.commands))
         return 0
-    cwd, done = _scratch(), set()
+    cwd, done, differ = _scratch(), set(), []
     try:
         for job in chosen:
             if job.name in done:
@@ -192,11 +193,16 @@ def main(argv: list[str] | None = None) -> int:
             print(f"made labs/img/{job.name}" + (f" (and {', '.join(job.also)})" if job.also else "")
                   + f"  ← {job.page}")
             if a.outputs and job.printed is not None and not shown_matches(job.printed, out):
+                differ.append(job.page)
                 sys.stdout.writelines(difflib.unified_diff(
                     job.printed.splitlines(True), out.splitlines(True),
                     f"{job.page} (shown)", "now printed"))
     finally:
         shutil.rmtree(cwd, ignore_errors=True)
+    if differ:  # a status, not only a diff on the screen: CI runs --outputs and must fail on it
+        print(f"error: printed output differs from {', '.join(dict.fromkeys(differ))}",
+              file=sys.stderr)
+        return 1
     return 0
 
 

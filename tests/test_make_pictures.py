@@ -74,3 +74,18 @@ def test_printed_blocks_with_left_out_lines(mp):
     assert mp.shown_matches("...\nc\nd\n", printed)
     assert not mp.shown_matches("a\nc\n", printed)  # without "...", lines must be contiguous
     assert not mp.shown_matches("d\n...\nb\n", printed)  # and in order
+
+
+def test_outputs_that_differ_from_the_page_fail_the_run(mp, monkeypatch, tmp_path, capsys):
+    """``--outputs`` is what CI runs: a page whose printed block no longer matches must end with
+    status 1, not only print a diff nobody reads."""
+    job = mp.Job("a.png", "labs/x.md", ["wblab params"], printed="F_e = 5.223\n")
+    monkeypatch.setattr(mp, "pictures", lambda root=mp.ROOT: {"a.png": job})
+    monkeypatch.setattr(mp, "_scratch", lambda: tmp_path)
+    monkeypatch.setattr(mp, "run_job", lambda j, cwd: "F_e = 5.223\n")
+    assert mp.main(["--outputs"]) == 0
+    monkeypatch.setattr(mp, "run_job", lambda j, cwd: "F_e = 1.73\n")
+    assert mp.main(["--outputs"]) == 1
+    captured = capsys.readouterr()
+    assert "-F_e = 5.223" in captured.out and "labs/x.md" in captured.err
+    assert mp.main([]) == 0  # without --outputs the printed text is not compared
