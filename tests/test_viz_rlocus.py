@@ -99,7 +99,7 @@ def test_cli_warns_with_the_crossing_gain():
     assert bad.exit_code == 0
     k, _ = imaginary_axis_crossing(slc_design(P).pitch)
     warn = " ".join(bad.stdout.split())
-    assert "warning: the pitch loop is unstable at k_I = 60" in warn
+    assert "warning: the pitch loop is unstable at k_I = 60 on its design model (eq. 7.1)" in warn
     assert f"crosses the jω axis at k_I = {k:.5g}" in warn
     good = run("design", "pid")
     assert good.exit_code == 0 and "unstable" not in good.stdout
@@ -121,3 +121,52 @@ def test_no_integrator_is_not_called_unstable(figure):
     assert not any("UNSTABLE" in t.get_text() for t in fig.axes[0].texts)
     r = run("design", "pid", "--ki-theta", "0")
     assert r.exit_code == 0 and "unstable" not in r.stdout
+
+
+def test_the_verdict_is_the_design_models_and_the_flown_loop_differs():
+    """The crossing is eq. 7.1's/7.2's (b/s², measured rates, the roll loop at its DC gain), and
+    the warning and the plot say so: the controller wblab flies has a dirty derivative and, for
+    yaw, the roll loop's own lag, so its limit is elsewhere (lab7.md: pitch stable at k_I = 60,
+    yaw's limit about 1.65). Routh–Hurwitz, numerically, on the flown linear loops: pitch
+    s³(σs + 1) + b((k_P s + k_I)(σs + 1) + k_D s²); yaw the same with the roll loop
+    b_φk_Pφ/(s² + b_φk_Dφ s + b_φk_Pφ) in front of b_ψ/s²."""
+    slc = slc_design(P)
+    th, ps, ro, sigma = slc.pitch, slc.yaw, slc.roll, 0.05
+    a1, a0 = ro.b * ro.kd, ro.b * ro.kp
+
+    def pitch_flown(ki):
+        return np.polyadd(np.polymul([1, 0, 0, 0], [sigma, 1]),
+                          th.b * np.polyadd(np.polymul([th.kp, ki], [sigma, 1]), [th.kd, 0, 0]))
+
+    def yaw_flown(ki):
+        return np.polyadd(np.polymul(np.polymul([1, 0, 0, 0], [sigma, 1]), [1, a1, a0]),
+                          ps.b * a0 * np.polyadd(np.polymul([ps.kp, ki], [sigma, 1]), [ps.kd, 0, 0]))
+
+    def limit(poly, hi):
+        lo = 0.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if np.max(np.roots(poly(mid)).real) < 0 else (lo, mid)
+        return lo
+
+    assert imaginary_axis_crossing(th)[0] < 60 < limit(pitch_flown, 200.0)
+    assert imaginary_axis_crossing(ps)[0] < limit(yaw_flown, 10.0) == pytest.approx(1.65, abs=0.005)
+    warn = " ".join(run("design", "pid", "--ki-psi", "1.7").stdout.split())
+    assert "the yaw loop is unstable at k_I = 1.7 on its design model (eq. 7.2)" in warn
+    assert "dirty derivative and roll loop move this limit" in warn
+    fig = root_locus_figure(design_pid(slc, ki_psi=1.7))
+    try:
+        (note,) = [t.get_text() for t in fig.axes[1].texts if "UNSTABLE" in t.get_text()]
+        assert "eq. 7.2's closed loop" in note
+    finally:
+        _figure_module().close(fig)
+
+
+def test_a_large_ki_real_pole_is_not_called_the_slowest():
+    # k_I,ψ = 1.55 sends the integrator's real pole to −2.6 s⁻¹, past the PD pair (−0.017 s⁻¹)
+    out = " ".join(run("design", "pid", "--ki-psi", "1.55").stdout.split())
+    yaw = out[out.index("yaw: k_I = 1.55"):]
+    assert "eq. 7.2's step" in yaw and "real pole -2.648" in yaw and "slowest" not in yaw
+    assert "the complex pair decays slower" in yaw
+    pitch = out[out.index("pitch: k_I"):out.index("yaw: k_I")]
+    assert "eq. 7.1's step" in pitch and "slowest pole" in pitch and "integrator's tail" in pitch

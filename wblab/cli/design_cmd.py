@@ -224,22 +224,33 @@ def pid(
         return
     c = console()
     _slc_report(c, d, result, "PID by successive loop closure (Lab 7)")
-    for name, integ in (("pitch", design.pitch), ("yaw", design.yaw)):
+    # The guide's closed loops: eq. 7.1 for pitch, eq. 7.2 for yaw (the roll loop at its DC gain).
+    for name, integ, eq in (("pitch", design.pitch, "eq. 7.1"), ("yaw", design.yaw, "eq. 7.2")):
         c.print(f"[bold]{name}[/]: k_I = {integ.ki:.5g}  ({integ.criterion}); closed-loop poles "
                 + ", ".join(_complex(z) for z in integ.poles)
                 + f"; smallest ζ = {integ.min_damping:.3f}")
         st = integ.step
         if st is not None:
             settle = "never" if st.settling_time is None else f"{st.settling_time:.3g} s"
-            c.print(f"  eq. 7.1's step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
-                    f"2 % settling {settle}; slowest pole {st.slow_pole:.4g} s⁻¹ (time constant "
-                    f"{st.slow_time_constant:.3g} s: the integrator's tail)")
+            # slow_pole is the real pole nearest the origin; a large k_I moves it past the PD
+            # pair, which then decays slower: do not call it the slowest there
+            slowest = st.slow_pole >= max(z.real for z in integ.poles) - 1e-12 * abs(st.slow_pole)
+            tail = ("slowest pole", ": the integrator's tail") if slowest else (
+                "real pole", f"; the complex pair decays slower, at {max(z.real for z in integ.poles):.4g} s⁻¹")
+            c.print(f"  {eq}'s step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
+                    f"2 % settling {settle}; {tail[0]} {st.slow_pole:.4g} s⁻¹ (time constant "
+                    f"{st.slow_time_constant:.3g} s{tail[1]})")
         if not integ.stable:
             cross = integ.crossing  # numpy only: no python-control without --plot
             past = (f"; its root locus crosses the jω axis at k_I = {cross[0]:.5g} "
                     f"(ω = {cross[1]:.4g} rad/s)" if cross else "")
-            c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g}: a "
-                    f"closed-loop pole is in the right half-plane{past} (lower the integral gain)")
+            # The verdict is the design model's, as the guide's root locus is; the controller
+            # flown adds the dirty derivative (and for yaw the roll loop's lag), which move it.
+            moved = "dirty derivative" + (" and roll loop" if name == "yaw" else "")
+            c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g} on "
+                    f"its design model ({eq}): a closed-loop pole is in the right half-plane{past} "
+                    f"(lower the integral gain; the controller's {moved} "
+                    f"{'move' if name == 'yaw' else 'moves'} this limit: --verify flies it)")
     _verify_table(c, result.get("verify"))
     for path, what in ((plot, "root loci"), (out, "gains")):
         if path:

@@ -57,12 +57,15 @@ def root_locus_figure(pid):
     Each panel: the locus of 1 + k_I·b/(s(s² + b k_D s + b k_P)) = 0 for k_I ≥ 0 with arrows of
     increasing k_I, the PD poles (×, k_I = 0), the chosen poles (●; a red ✕ and a red note when
     one is in the right half-plane), the ζ-floor lines, and the jω-axis crossing (◆) labelled with
-    its gain — the largest stable k_I. Equal aspect, so a ζ line is at its true angle."""
+    its gain — the largest k_I for which eq. 7.1's (7.2's) closed loop is stable; the controller
+    flown, with its dirty derivative and (yaw) the roll loop's lag, has a limit of its own. Equal
+    aspect, so a ζ line is at its true angle."""
     import control
 
     plt = _figure_module()
     fig, axes = plt.subplots(1, 2, figsize=(10, 8), layout="constrained")
-    for ax, integ, name in zip(axes, (pid.pitch, pid.yaw), ("pitch (θ)", "yaw (ψ)")):
+    for ax, integ, name, eq in zip(axes, (pid.pitch, pid.yaw), ("pitch (θ)", "yaw (ψ)"),
+                                   ("eq. 7.1", "eq. 7.2")):
         pd = integ.pd
         crossing = integ.crossing
         box = _window(integ, crossing)
@@ -90,8 +93,10 @@ def root_locus_figure(pid):
             ax.plot(integ.poles.real, integ.poles.imag, "X", color=UNSTABLE_COLOR, ms=13,
                     mec="k", label=f"chosen k_I = {integ.ki:.4g}: UNSTABLE")
             limit = f" > {crossing[0]:.4g}, the jω crossing" if crossing else ""
+            # the design model's verdict, as the locus is (the flown controller's dirty
+            # derivative, and for yaw the roll loop's lag, move the limit)
             ax.text(0.03, 0.97, f"UNSTABLE: k_I = {integ.ki:.4g}{limit}\n"
-                                "a closed-loop pole is in the right half-plane",
+                                f"a pole of {eq}'s closed loop\nis in the right half-plane",
                     transform=ax.transAxes, va="top", fontsize=10, color=UNSTABLE_COLOR,
                     fontweight="bold", bbox=dict(fc="white", ec=UNSTABLE_COLOR))
         if integ.zeta_floor is not None:
