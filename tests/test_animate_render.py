@@ -315,3 +315,25 @@ def test_cli_without_a_window_says_what_to_do(monkeypatch, run_csv, display, arg
 
 def test_cli_fly_rejects_a_bad_model_before_any_window():
     assert_one_line_error(run("fly", "--model", "bogus"), "--model")
+
+
+def test_a_frame_draws_references_only_when_the_controller_reads_them():
+    """As ``simulate --plot`` does: the open-loop autopilot reads no reference, so its frames
+    have no dashed ghost arm and no θ_ref/ψ_ref line; the cascade's run, and a run from a CSV
+    (whose controller is not known), keep them."""
+    from wblab.controllers.registry import make_controller
+    from wblab.signals import constant
+    from wblab.sim import simulate
+    from wblab.viz.animate import _pose_at
+
+    for name, reads in (("open-loop", False), ("slc", True)):
+        ctrl, _ = make_controller(name, P, 0.01, None, "dirty", {})
+        traj = simulate(ctrl, P, duration=0.2, ts=0.01, psi_ref=constant(0.7))
+        _, extra = _pose_at(traj, 5)
+        assert (extra["ref"] is not None) == reads, name
+        scene = WhirlybirdScene(P, file_figure((4, 3), 100))
+        scene.update(*traj.x[5, :3], **extra)
+        assert scene._ghost.get_visible() == reads, name
+        assert ("ψ_ref" in scene._label.get_text()) == reads, name
+        scene.fig.clf()
+    assert _pose_at(_trajectory(), 5)[1]["ref"] is not None
