@@ -153,6 +153,27 @@ def test_in_process_grading_puts_back_a_module_it_replaced(tmp_path, monkeypatch
         assert all(sys.modules[n] is m for n, m in mine.items()), folder.name
 
 
+def test_in_process_grading_seeds_random_as_the_sandbox_does(tmp_path):
+    """The runner seeds ``random`` before it loads a file; the in-process route must too, or a
+    reference that draws from it scores what this process drew before (not deterministic) and
+    not what the sandbox gives. The caller's own random state is left as it was."""
+    import random
+
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    (ref / "controller.py").write_text(
+        "import random\n\nclass Controller:\n    def __init__(self, params, ts):\n"
+        "        raise ValueError(repr(random.random()))\n\n"
+        "    def update(self, t, state, ref):\n        return 50.0, 50.0\n")
+    random.seed(12345)
+    random.random()
+    before = random.getstate()
+    trusted, sandboxed = _both_routes(ROOT / "rubrics" / "lab6.toml", ref)
+    assert random.getstate() == before
+    assert trusted.verdict == "exception" and repr(random.Random(0).random()) in trusted.message
+    _same_grade(trusted, sandboxed)
+
+
 def test_check_reports_the_same_lines_sequential_and_sandboxed():
     """``--jobs 1 --isolation auto`` (one lab at a time, each solution in the sandbox) prints
     exactly what the default (labs in parallel, solutions in process) prints."""

@@ -82,8 +82,14 @@ class _Trusted:
         self.root = str(submission if submission.is_dir() else submission.parent)
         self._stack = contextlib.ExitStack()
 
+    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
+    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
+    #: same numbers here, whatever this process drew before it.
+    seed = 0
+
     def __enter__(self):
         self._stack.enter_context(_restored_import_state(self.root))
+        self._stack.enter_context(_seeded_random(self.seed))
         return self
 
     def __exit__(self, *exc) -> None:
@@ -122,6 +128,20 @@ def _restored_import_state(root: str):
                 sys.modules.pop(name, None)
 
 
+@contextlib.contextmanager
+def _seeded_random(seed: int):
+    """``random`` seeded as the sandbox's runner seeds it, and this process's own state put back
+    afterwards (the caller's draws neither change a reference's nor are changed by it)."""
+    import random
+
+    state = random.getstate()
+    random.seed(seed)
+    try:
+        yield
+    finally:
+        random.setstate(state)
+
+
 class TrustedSteps(_Trusted):
     """:class:`~wblab.grade.sandbox.session.SandboxSession`'s ``start``/``step``/``failures``,
     with the controller built and called here by the child's adapters."""
@@ -132,6 +152,7 @@ class TrustedSteps(_Trusted):
         self.kind, self.ts, self.n = kind, float(ts), int(n_scenarios)
         self.params = {str(k): float(v) for k, v in controller_params.items()}
         self.options = dict(options or {})
+        self.seed = int(self.options.get("seed", 0))  # as SandboxSession passes it to the runner
         self.failures: dict = {}
         self._steppers: list = []
 
