@@ -46,9 +46,11 @@ def pid_entries(pid) -> dict:
         out[f"min_zeta_{name}"] = integ.min_damping
         out[f"criterion_{name}"] = integ.criterion
         out[f"stable_{name}"] = integ.stable
-        cross = integ.crossing  # the largest stable k_I, where a branch crosses the jω axis
+        # where a branch crosses the jω axis: the largest k_I eq. 7.1 (7.2) keeps stable, the
+        # design model's limit (the controller flown, with its dirty derivative, has its own)
+        cross = integ.crossing
         out[f"ki_crossing_{name}"] = cross[0] if cross else None
-        st = integ.step  # eq. 7.1's step, exact; None when unstable or without an integrator
+        st = integ.step  # eq. 7.1's (7.2's) step, exact; None when unstable or without an integrator
         out[f"overshoot_pid_{name}"] = st.overshoot_pct if st else None
         out[f"settling_pid_{name}"] = st.settling_time if st else None
         out[f"tr_pid_{name}"] = st.rise_time if st else None
