@@ -133,3 +133,18 @@ def test_pid_prints_the_integrators_tail_and_takes_a_settling_bound(tmp_path):
     assert "max_settling = 6.0" in g.read_text()
     assert_one_line_error(run("design", "pid", "--max-settling", "0.01"), "--max-settling", "unreachable")
     assert_one_line_error(run("design", "pid", "--max-settling", "-1"), "--max-settling")
+
+
+def test_verify_calls_an_unstable_design_model_unstable():
+    """k_I,θ = 60 is past eq. 7.1's jω crossing: the prediction and the design model's run are
+    'unstable', not 'not reached' and a 'measured' overshoot of a diverging run; the controller
+    flown (dirty derivative) is stable there and keeps its numbers."""
+    r = run("design", "pid", "--ki-theta", "60", "--verify")
+    assert r.exit_code == 0, r.stdout
+    rows = [ln for ln in r.stdout.splitlines() if ln.startswith("│") and "step:" in ln]
+    pitch, yaw = [ln for ln in rows if "pitch" in ln], [ln for ln in rows if "yaw" in ln]
+    assert len(pitch) == 2 and all(ln.count("unstable") == 2 for ln in pitch)
+    assert all(any(ch.isdigit() for ch in ln.split("unstable")[-1]) for ln in pitch)
+    assert yaw and not any("unstable" in ln for ln in yaw)
+    j = json.loads(run("design", "pid", "--ki-theta", "60", "--verify", "--json").stdout)
+    assert [v["design_stable"] for v in j["verify"]] == [False, True]

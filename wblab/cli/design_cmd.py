@@ -265,7 +265,11 @@ def _verify(kind: str, p, gains, designs: dict) -> list[dict]:
 
     closed = {loop: d.closed_loop() for loop, d in designs.items()}
     predicted = {loop: d.predictions() for loop, d in designs.items()}  # closed forms, exact
-    return [asdict(cmp) for cmp in compare(kind, p, gains, closed, predicted)]
+    # An unstable design model has no step metrics: its simulated run only grows, and what the
+    # metrics read off a finite window of it (645 % "overshoot") is not a prediction.
+    stable = {loop: bool(getattr(d, "stable", True)) for loop, d in designs.items()}
+    return [{**asdict(cmp), "design_stable": stable[cmp.loop]}
+            for cmp in compare(kind, p, gains, closed, predicted)]
 
 
 def _verify_table(c, rows: list[dict] | None) -> None:
@@ -280,8 +284,10 @@ def _verify_table(c, rows: list[dict] | None) -> None:
     for r in rows:
         for key, label in (("rise_time", "rise (s)"), ("overshoot_pct", "overshoot (%)")):
             vals = [r[k][key] for k in ("predicted", "linear", "cascade", "nonlinear")]
-            t.add_row(r["loop"], r["scenario"], label,
-                      *("not reached" if v is None else f"{v:.3f}" for v in vals))
+            cells = ["not reached" if v is None else f"{v:.3f}" for v in vals]
+            if not r.get("design_stable", True):  # the prediction and the design model's run
+                cells[:2] = ["unstable", "unstable"]
+            t.add_row(r["loop"], r["scenario"], label, *cells)
     c.print(t)
     worst = max(max(r["max_pwm_command"] for r in rows), 0)
     least = min(r["min_pwm_command"] for r in rows)
