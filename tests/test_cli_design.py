@@ -148,3 +148,15 @@ def test_verify_calls_an_unstable_design_model_unstable():
     assert yaw and not any("unstable" in ln for ln in yaw)
     j = json.loads(run("design", "pid", "--ki-theta", "60", "--verify", "--json").stdout)
     assert [v["design_stable"] for v in j["verify"]] == [False, True]
+
+
+def test_verify_calls_an_unstable_cascade_unstable():
+    """k_I,ψ = 1.7 is past the flown yaw cascade's own crossing (≈ 1.653: dirty derivative and
+    roll loop; lab7.md) as well as eq. 7.2's (1.609); 1.63 is past eq. 7.2's only."""
+    for ki, cascade in (("1.7", False), ("1.63", True)):
+        j = json.loads(run("design", "pid", "--ki-psi", ki, "--verify", "--json").stdout)
+        yaw = [v for v in j["verify"] if v["loop"] == "yaw"]
+        assert yaw and all(v["design_stable"] is False and v["cascade_stable"] is cascade for v in yaw)
+    rows = [ln for ln in run("design", "pid", "--ki-psi", "1.7", "--verify").stdout.splitlines()
+            if ln.startswith("│") and "yaw" in ln and "step:" in ln]
+    assert rows and all(ln.count("unstable") == 3 for ln in rows)

@@ -287,6 +287,8 @@ def _verify_table(c, rows: list[dict] | None) -> None:
             cells = ["not reached" if v is None else f"{v:.3f}" for v in vals]
             if not r.get("design_stable", True):  # the prediction and the design model's run
                 cells[:2] = ["unstable", "unstable"]
+            if not r.get("cascade_stable", True):
+                cells[2] = "unstable"
             t.add_row(r["loop"], r["scenario"], label, *cells)
     c.print(t)
     worst = max(max(r["max_pwm_command"] for r in rows), 0)

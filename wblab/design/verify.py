@@ -31,6 +31,9 @@ class Comparison:
     nonlinear: dict
     max_pwm_command: float
     min_pwm_command: float
+    #: Whether the linear cascade's poles are all in the left half-plane: past its own jω
+    #: crossing (not the design model's) its step metrics are of a finite window of a growing run.
+    cascade_stable: bool = True
 
 
 def linear_step(closed_loop, t: np.ndarray, t_step: float, size: float):
@@ -83,7 +86,8 @@ def compare(kind: str, p: Params, gains: Gains, closed_loops: dict, predicted: d
         end = sig.edges(duration)[edge_index + 1][0] if len(sig.edges(duration)) > edge_index + 1 else duration
         t_lin = traj.t[traj.t <= end]
         lin = linear_step(closed_loops[loop], t_lin - edge[0] + 1.0, 1.0, edge[2] - edge[1])
-        cas = linear_step(cascade_loop(kind, loop, p, gains), t_lin - edge[0] + 1.0, 1.0, edge[2] - edge[1])
+        cas_loop = cascade_loop(kind, loop, p, gains)
+        cas = linear_step(cas_loop, t_lin - edge[0] + 1.0, 1.0, edge[2] - edge[1])
         out.append(Comparison(
             loop, sig.describe(),
             {"rise_time": predicted[loop]["rise_time"], "overshoot_pct": predicted[loop]["overshoot_pct"]},
@@ -91,5 +95,6 @@ def compare(kind: str, p: Params, gains: Gains, closed_loops: dict, predicted: d
             {"rise_time": cas.rise_time, "overshoot_pct": cas.overshoot_pct},
             {"rise_time": nl.rise_time, "overshoot_pct": nl.overshoot_pct},
             float(np.max(traj.u_cmd)), float(np.min(traj.u_cmd)),
+            bool(np.max(np.real(cas_loop.poles())) < 0),
         ))
     return out
