@@ -224,22 +224,33 @@ def pid(
         return
     c = console()
     _slc_report(c, d, result, "PID by successive loop closure (Lab 7)")
-    for name, integ in (("pitch", design.pitch), ("yaw", design.yaw)):
+    # The guide's closed loops: eq. 7.1 for pitch, eq. 7.2 for yaw (the roll loop at its DC gain).
+    for name, integ, eq in (("pitch", design.pitch, "eq. 7.1"), ("yaw", design.yaw, "eq. 7.2")):
         c.print(f"[bold]{name}[/]: k_I = {integ.ki:.5g}  ({integ.criterion}); closed-loop poles "
                 + ", ".join(_complex(z) for z in integ.poles)
                 + f"; smallest ζ = {integ.min_damping:.3f}")
         st = integ.step
         if st is not None:
             settle = "never" if st.settling_time is None else f"{st.settling_time:.3g} s"
-            c.print(f"  eq. 7.1's step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
-                    f"2 % settling {settle}; slowest pole {st.slow_pole:.4g} s⁻¹ (time constant "
-                    f"{st.slow_time_constant:.3g} s: the integrator's tail)")
+            # slow_pole is the real pole nearest the origin; a large k_I moves it past the PD
+            # pair, which then decays slower: do not call it the slowest there
+            slowest = st.slow_pole >= max(z.real for z in integ.poles) - 1e-12 * abs(st.slow_pole)
+            tail = ("slowest pole", ": the integrator's tail") if slowest else (
+                "real pole", f"; the complex pair decays slower, at {max(z.real for z in integ.poles):.4g} s⁻¹")
+            c.print(f"  {eq}'s step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
+                    f"2 % settling {settle}; {tail[0]} {st.slow_pole:.4g} s⁻¹ (time constant "
+                    f"{st.slow_time_constant:.3g} s{tail[1]})")
         if not integ.stable:
             cross = integ.crossing  # numpy only: no python-control without --plot
             past = (f"; its root locus crosses the jω axis at k_I = {cross[0]:.5g} "
                     f"(ω = {cross[1]:.4g} rad/s)" if cross else "")
-            c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g}: a "
-                    f"closed-loop pole is in the right half-plane{past} (lower the integral gain)")
+            # The verdict is the design model's, as the guide's root locus is; the controller
+            # flown adds the dirty derivative (and for yaw the roll loop's lag), which move it.
+            moved = "dirty derivative" + (" and roll loop" if name == "yaw" else "")
+            c.print(f"[bold red]warning:[/] the {name} loop is unstable at k_I = {integ.ki:.5g} on "
+                    f"its design model ({eq}): a closed-loop pole is in the right half-plane{past} "
+                    f"(lower the integral gain; the controller's {moved} "
+                    f"{'move' if name == 'yaw' else 'moves'} this limit: --verify flies it)")
     _verify_table(c, result.get("verify"))
     for path, what in ((plot, "root loci"), (out, "gains")):
         if path:
@@ -254,7 +265,11 @@ def _verify(kind: str, p, gains, designs: dict) -> list[dict]:
 
     closed = {loop: d.closed_loop() for loop, d in designs.items()}
     predicted = {loop: d.predictions() for loop, d in designs.items()}  # closed forms, exact
-    return [asdict(cmp) for cmp in compare(kind, p, gains, closed, predicted)]
+    # An unstable design model has no step metrics: its simulated run only grows, and what the
+    # metrics read off a finite window of it (645 % "overshoot") is not a prediction.
+    stable = {loop: bool(getattr(d, "stable", True)) for loop, d in designs.items()}
+    return [{**asdict(cmp), "design_stable": stable[cmp.loop]}
+            for cmp in compare(kind, p, gains, closed, predicted)]
 
 
 def _verify_table(c, rows: list[dict] | None) -> None:
@@ -269,8 +284,12 @@ def _verify_table(c, rows: list[dict] | None) -> None:
     for r in rows:
         for key, label in (("rise_time", "rise (s)"), ("overshoot_pct", "overshoot (%)")):
             vals = [r[k][key] for k in ("predicted", "linear", "cascade", "nonlinear")]
-            t.add_row(r["loop"], r["scenario"], label,
-                      *("not reached" if v is None else f"{v:.3f}" for v in vals))
+            cells = ["not reached" if v is None else f"{v:.3f}" for v in vals]
+            if not r.get("design_stable", True):  # the prediction and the design model's run
+                cells[:2] = ["unstable", "unstable"]
+            if not r.get("cascade_stable", True):
+                cells[2] = "unstable"
+            t.add_row(r["loop"], r["scenario"], label, *cells)
     c.print(t)
     worst = max(max(r["max_pwm_command"] for r in rows), 0)
     least = min(r["min_pwm_command"] for r in rows)

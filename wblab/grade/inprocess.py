@@ -82,8 +82,14 @@ class _Trusted:
         self.root = str(submission if submission.is_dir() else submission.parent)
         self._stack = contextlib.ExitStack()
 
+    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
+    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
+    #: same numbers here, whatever this process drew before it.
+    seed = 0
+
     def __enter__(self):
         self._stack.enter_context(_restored_import_state(self.root))
+        self._stack.enter_context(_seeded_random(self.seed))
         return self
 
     def __exit__(self, *exc) -> None:
@@ -103,18 +109,37 @@ class _Trusted:
 def _restored_import_state(root: str):
     """Undo what running a file as a module does to the interpreter (``exec_module`` puts its
     folder first on ``sys.path`` and registers the module): the next reference must not import
-    this one's helpers, nor find ``controller`` already loaded."""
-    path, before = list(sys.path), set(sys.modules)
+    this one's helpers, nor find ``controller`` already loaded. A module the caller had under a
+    name the reference took (``exec_module`` registers ``controller`` whether or not one is
+    loaded) is put back, not left replaced by the reference's."""
+    path, before = list(sys.path), dict(sys.modules)
     try:
         yield
     finally:
         sys.path[:] = path
         inside = os.path.realpath(root) + os.sep
-        for name in set(sys.modules) - before:
-            mod = sys.modules.get(name)
+        for name, mod in list(sys.modules.items()):
+            if name in before and before[name] is mod:
+                continue
             file = getattr(mod, "__file__", None) or ""
-            if not file or os.path.realpath(file).startswith(inside):
+            if name in before:
+                sys.modules[name] = before[name]
+            elif not file or os.path.realpath(file).startswith(inside):
                 sys.modules.pop(name, None)
+
+
+@contextlib.contextmanager
+def _seeded_random(seed: int):
+    """``random`` seeded as the sandbox's runner seeds it, and this process's own state put back
+    afterwards (the caller's draws neither change a reference's nor are changed by it)."""
+    import random
+
+    state = random.getstate()
+    random.seed(seed)
+    try:
+        yield
+    finally:
+        random.setstate(state)
 
 
 class TrustedSteps(_Trusted):
@@ -127,6 +152,7 @@ class TrustedSteps(_Trusted):
         self.kind, self.ts, self.n = kind, float(ts), int(n_scenarios)
         self.params = {str(k): float(v) for k, v in controller_params.items()}
         self.options = dict(options or {})
+        self.seed = int(self.options.get("seed", 0))  # as SandboxSession passes it to the runner
         self.failures: dict = {}
         self._steppers: list = []
 
