@@ -209,6 +209,31 @@ def test_a_syntax_error_gets_a_text_card_and_no_empty_axes(lab6):
     _close(fig)
 
 
+@pytest.mark.parametrize("huge", [1.7e308, 1e300, float("inf")])
+def test_absurd_commands_still_get_their_picture_with_the_excursion_written(lab5, lab6, huge):
+    """A student may return any finite float (tests/hostile/huge_pwm returns 1.7e308): the
+    grader scores it, and its picture must not be what ends that student's grade (matplotlib
+    cannot scale an axis to 1e308; it raised LinAlgError and the student became
+    'infrastructure')."""
+    for graded, student, scenario in ((lab6, "carol_saturates", "pitch step"),
+                                      (lab5, "dave_wrong_fe", "square wave")):
+        result, trajs = graded[student]
+        traj = trajs[scenario]
+        cmd = traj.commands.copy()
+        cmd[len(cmd) // 2:] = huge
+        wild = replace(traj, u_cmd=cmd)
+        checks = [c for c in result.checks if c.scenario == scenario and c.visibility != "hidden"]
+        fig = scenario_figure(wild, checks, "huge", verdict=result.verdict, message=result.message)
+        fig.canvas.draw()
+        for ax in fig.axes:
+            lo, hi = ax.get_ylim()
+            assert np.isfinite([lo, hi]).all() and hi - lo < 1e15, (ax.get_ylabel(), lo, hi)
+        if np.isfinite(huge):
+            assert any(f"{huge - 100:.3g} PWM" in s for s in _texts(fig)), _texts(fig)
+        _close(fig)
+        assert scenario_png(wild, checks, "huge")[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_png_bytes_are_deterministic(lab6):
     result, trajs = lab6["erin_raises"]
     checks = [c for c in result.checks if c.scenario == "yaw step"]

@@ -52,6 +52,10 @@ BAND_ALPHA = 0.3
 _REF_COLUMN = {"theta": 0, "psi": 1}  # Trajectory.ref holds (θ_c, ψ_c); φ has no reference
 _SYMBOL = {"theta": "θ", "psi": "ψ", "phi": "φ"}
 STATUS_COLOR = {"passed": "tab:green", "FAILED": "tab:red", "not scored": "0.45"}
+# A student may return any finite float (1.7e308 PWM is finite): matplotlib cannot scale an axis
+# to such numbers (its transforms overflow and it raises LinAlgError), so what is *drawn* is
+# clipped to ±DISPLAY_LIMIT; every number *written* is the grader's, unclipped.
+DISPLAY_LIMIT = 1e9
 _STOP_WORDS = {"exception": "exception", "timeout": "timeout", "memory": "memory limit",
                "bad_output": "bad output", "killed": "killed", "diverged": "diverged"}
 
@@ -68,6 +72,20 @@ def _mpl(text: object, limit: int = 80) -> str:
     formula turns into an exception), never starting with ``_`` (the legend drops such labels)."""
     s = clean_text(text, limit).replace("$", r"\$")
     return " " + s if s.startswith("_") else s
+
+
+def _shown(values):
+    """``values`` as they can be drawn: finite ones clipped to ±:data:`DISPLAY_LIMIT`, the rest
+    NaN (not drawn)."""
+    a = np.asarray(values, dtype=float)
+    return np.where(np.isfinite(a), np.clip(a, -DISPLAY_LIMIT, DISPLAY_LIMIT), np.nan)
+
+
+def _clipped_note(values) -> str:
+    """" (drawn clipped at ±1e+09)" when some finite value of ``values`` is beyond the limit."""
+    a = np.asarray(values, dtype=float)
+    return (f" (drawn clipped at ±{DISPLAY_LIMIT:g})"
+            if np.any(np.isfinite(a) & (np.abs(a) > DISPLAY_LIMIT)) else "")
 
 
 def _wrap(text: str, width: int = 46) -> str:
@@ -175,6 +193,7 @@ class _Axes:
 
     def note(self, x: float, y: float, text: str, color: str) -> None:
         """Mark the point (x, y) and write ``text`` beside it, in ``color``."""
+        y = float(_shown(y))  # an absurd value is marked at the edge of what is drawn
         self.ax.plot([x], [y], "o", ms=8, mfc="none", mec=color, mew=2, zorder=5)
         self.notes.append((x, y, text, color))
 
@@ -380,7 +399,8 @@ def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
         pa.note(float(tw[j]), float(err[j]),
                 f"|F − F_e| {_g(abs(err[j]))} N{_vs(c)}: {check_status(c)}", color)
         # The scale of the judged samples: a bound of 0.05 N drowns under the steps' spikes.
-        pa.focus += [float(np.min(err[ok])), float(np.max(err[ok])), -2 * bound, 2 * bound]
+        shown = _shown(err[ok])
+        pa.focus += [float(np.min(shown)), float(np.max(shown)), -2 * bound, 2 * bound]
     return True
 
 
@@ -468,7 +488,9 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
         pa.t = t
         if name in ANGLE_SIGNALS:
             pa.y = traj.angle(name)
-            ax.plot(t, np.degrees(pa.y), color="tab:blue", lw=1.8, label=f"{_SYMBOL[name]} ({name})")
+            deg = np.degrees(pa.y)
+            ax.plot(t, _shown(deg), color="tab:blue", lw=1.8,
+                    label=f"{_SYMBOL[name]} ({name}){_clipped_note(deg)}")
             col = _REF_COLUMN.get(name)
             if col is not None:
                 ax.plot(t, np.degrees(traj.ref[:, col]), "--", color="black", lw=1,
@@ -476,8 +498,10 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
             ax.set_ylabel(f"{_SYMBOL[name]} (deg)", fontsize=FONT)
         elif name == "pwm":
             cmd = traj.commands
-            ax.plot(t, cmd[:, 0], color="tab:blue", lw=1.4, label="u_l (commanded)")
-            ax.plot(t, cmd[:, 1], color="tab:orange", lw=1.4, label="u_r (commanded)")
+            ax.plot(t, _shown(cmd[:, 0]), color="tab:blue", lw=1.4,
+                    label=f"u_l (commanded){_clipped_note(cmd[:, 0])}")
+            ax.plot(t, _shown(cmd[:, 1]), color="tab:orange", lw=1.4,
+                    label=f"u_r (commanded){_clipped_note(cmd[:, 1])}")
             for lim in PWM_LIMITS:
                 ax.axhline(lim, color="black", lw=1, ls=":")
             ax.set_ylabel("PWM", fontsize=FONT)
@@ -488,8 +512,9 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
                 from dataclasses import replace
 
                 whole = replace(force, at=None, window=(float(t[0]), float(t[-1])))
-                ax.plot(t, _force_error(traj, whole, ctx.plant)[1], color="tab:blue", lw=1.4,
-                        label="F − F_e(θ, φ), F = k_m(u_l + u_r)")
+                err = _force_error(traj, whole, ctx.plant)[1]
+                ax.plot(t, _shown(err), color="tab:blue", lw=1.4,
+                        label=f"F − F_e(θ, φ), F = k_m(u_l + u_r){_clipped_note(err)}")
                 ax.axhline(0.0, color="black", lw=1, ls="--")
         ax.grid(True, alpha=0.3)
         ax.tick_params(labelsize=FONT)
