@@ -490,3 +490,21 @@ def test_each_students_page_in_a_browser(browser, graded):
         if s["id"] == "alice_good":
             assert len(images) >= 2  # pitch and yaw step
             _not_blank(tab.screenshot())
+
+
+def test_a_students_page_fits_the_window_whatever_the_student_wrote(browser, tmp_path):
+    """An exception message is the student's text: one 1000-character word (or a 200-character
+    id) must wrap inside the page, not push the checks table and the message off to the right
+    (the page then needs sideways scrolling to read what cost the points)."""
+    word = "A" * 5000
+    checks = [CheckResult("rise", "pitch step", 0.0, 15.0, False, None, 1.0, f"not scored: {word}",
+                          metric="rise_time", signal="theta")]
+    s = StudentResult("B" * 200, 0.0, 15.0, "exception", f"raised ValueError: {word}", checks)
+    page = write_student_page(tmp_path / "R", s, [])
+    tab = Tab(browser)
+    tab.open(page)
+    assert tab.errors() == []
+    width = tab.js("[document.documentElement.scrollWidth, window.innerWidth]")
+    assert width[0] <= width[1], width
+    # Still there, only wrapped.
+    assert tab.js("document.querySelector('#checks tbody td:last-child').textContent").count("A") > 900

@@ -48,6 +48,9 @@ MAX_OUTPUT = 20_000          # printed output shown on a staff page, per stream
 _CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
         "base-uri 'none'; form-action 'none'")
 
+# overflow-wrap: a student's text (an exception message, an id) may be one very long word; it
+# wraps where it must instead of widening the page. Only the message column of a table gets it:
+# on every cell, the browser would squeeze the short columns ("passed") to one letter a line.
 _CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;margin:1.5em;
 color:#1b1b1b;background:#fff;line-height:1.4}
@@ -65,6 +68,7 @@ pre{background:#f7f7f7;border:1px solid #ddd;padding:.5em;white-space:pre-wrap;o
 img{max-width:100%;height:auto;border:1px solid #ddd}
 .note{color:#555}
 .wide{overflow-x:auto}
+h1,p,li,figcaption,td.msg{overflow-wrap:anywhere}
 #class-table td,#class-table th{font-size:.9em}
 """
 
@@ -209,11 +213,11 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
                         f"<td class=\"num\">{_h(measured_cell(c))}</td>"
                         f"<td class=\"num\">{_h(bound_cell(c))}</td>"
                         f"<td class=\"num\">{_points(c.score)} / {_points(c.max_score)}</td>"
-                        f"<td>{_h(c.message, 1000)}</td></tr>")
+                        f"<td class=\"msg\">{_h(c.message, 1000)}</td></tr>")
         else:
             rows.append(f"<tr class=\"hidden\"><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         "<td>hidden</td><td class=\"num\">hidden</td><td class=\"num\">hidden</td>"
-                        f"<td class=\"num\">hidden / {_points(c.max_score)}</td><td>hidden</td></tr>")
+                        f"<td class=\"num\">hidden / {_points(c.max_score)}</td><td class=\"msg\">hidden</td></tr>")
     parts.append("<h2>Checks</h2>\n<table id=\"checks\">\n<thead><tr><th>Scenario</th><th>Check</th>"
                  "<th>Result</th><th class=\"num\">Measured</th><th class=\"num\">Bound</th>"
                  "<th class=\"num\">Points</th><th>Message</th></tr></thead>\n<tbody>\n"
