@@ -479,6 +479,34 @@ def test_student_report_of_broken_and_hostile_submissions_stays_inside_out_dir(t
     assert "not scored: exception" in (broken / "summary.md").read_text(encoding="utf-8")
 
 
+def test_a_scenario_whose_checks_are_all_hidden_gets_no_picture_on_the_students_page(tmp_path):
+    """Its flight shows the hidden test itself (the step, its size and time), which a student
+    could tune for; a staff copy draws it. A picture left from an earlier --show-hidden run into
+    the same folder goes too, or the student's index.html would embed it."""
+    from dataclasses import replace
+
+    from wblab.grade.reports.html_report import write_student_page
+
+    alice = good_student()
+    secret = _check("secret step", "secret overshoot", "overshoot", "theta", score=5, max_score=5,
+                    passed=True, measured=2.83, bound=3.0, message="overshoot 2.83% ≤ 3%",
+                    visibility="hidden", edge_time=1.0)
+    alice = replace(alice, checks=[*alice.checks, secret])
+    trajs = {"pitch step": step_trajectory(), "yaw step": step_trajectory(),
+             "secret step": step_trajectory()}
+    order = ["pitch step", "yaw step", "secret step"]
+    staff = write_student_report(tmp_path, alice, trajs, show_hidden=True)
+    assert len(list(staff.glob("*.png"))) == 3  # the staff copy draws it
+    folder = write_student_report(tmp_path, alice, trajs)
+    pngs = sorted(p.name for p in folder.glob("*.png"))
+    assert len(pngs) == 2 and not any(n.startswith("secret") for n in pngs), pngs
+    summary = (folder / "summary.md").read_text(encoding="utf-8")
+    assert "![secret step]" not in summary
+    assert "| secret step | secret overshoot | hidden | hidden | hidden | hidden / 5 |" in summary
+    page = write_student_page(tmp_path, alice, order).read_text(encoding="utf-8")
+    assert page.count("<img ") == 2 and 'alt="secret step"' not in page
+
+
 def test_a_diverging_response_still_gets_its_picture(tmp_path):
     traj = step_trajectory()
     traj.x[150:, 1] = np.nan  # the response blew up mid-step

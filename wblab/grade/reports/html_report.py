@@ -240,12 +240,15 @@ def write_student_page(out_dir: Path | str, student: StudentResult, scenarios: S
                        show_hidden: bool = False) -> Path:
     """Write ``<out_dir>/<safe id>/index.html`` beside the PNGs the student report wrote for
     ``scenarios`` (embedded from there); returns its path."""
-    from wblab.grade.reports.student_report import student_dir
+    from wblab.grade.reports.student_report import pictured, student_dir
 
     folder = student_dir(out_dir, student.id)
     page = folder / INDEX
-    atomic_write_text(page, student_html(student, student_pictures(folder, scenarios),
-                                         show_hidden=show_hidden))
+    # Names over every scenario, as the student report gives them; embedded, only the pictures
+    # the student may see (a file left by an earlier staff copy is not one of them).
+    allowed = set(pictured(student, list(scenarios), show_hidden))
+    pictures = [(scen, data) for scen, data in student_pictures(folder, scenarios) if scen in allowed]
+    atomic_write_text(page, student_html(student, pictures, show_hidden=show_hidden))
     return page
 
 

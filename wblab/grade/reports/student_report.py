@@ -14,7 +14,8 @@ summary of the checks, for the student or the TA who reads their grade.
   bound with their units, points), each check's message, and the pictures. A check skipped by
   ``requires`` or by a scenario that stopped reads "not scored", not failed. Checks whose
   visibility is ``hidden`` are listed as hidden, without their result, measured value or bound,
-  and are not drawn (``show_hidden=True`` for a staff copy).
+  and are not drawn; a scenario whose every check is hidden gets no picture (``show_hidden=True``
+  for a staff copy).
 
 Student ids (folder names) and scenario names become file names through
 :func:`~wblab.grade.reports.sanitize.safe_filename`, so nothing is written outside ``out_dir``.
@@ -34,7 +35,7 @@ from wblab.trajectory import Trajectory
 
 MAX_CELL = 300
 
-__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "png_names",
+__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "pictured", "png_names",
            "scenario_figure", "scenario_order", "scenario_png", "student_dir", "summary_markdown",
            "write_student_report"]
 
@@ -53,6 +54,21 @@ def scenario_order(student: StudentResult, trajectories: dict[str, Trajectory]) 
     appearance in the checks), then any others by name."""
     order = list(dict.fromkeys(c.scenario for c in student.checks if c.scenario in trajectories))
     return order + sorted(set(trajectories) - set(order))
+
+
+def pictured(student: StudentResult, scenarios: list[str], show_hidden: bool = False) -> list[str]:
+    """The scenarios of ``scenarios`` (in order) whose picture the student may see: all of them
+    for a staff copy; else those with a check that is not hidden, or with no check at all. A
+    scenario whose every check is hidden is a hidden test: its flight would show the test itself
+    (the step, its size and when), which a student could tune for."""
+    if show_hidden:
+        return list(scenarios)
+    out = []
+    for scen in scenarios:
+        checks = [c for c in student.checks if c.scenario == scen]
+        if not checks or any(_visible(c, False) for c in checks):
+            out.append(scen)
+    return out
 
 
 def png_names(scenarios: list[str]) -> dict[str, str]:
@@ -155,8 +171,14 @@ def write_student_report(out_dir: Path | str, student: StudentResult,
     """
     folder = student_dir(out_dir, student.id)
     scenarios = scenario_order(student, trajectories)
-    pictures = png_names(scenarios)
-    for scen in scenarios:
+    names = png_names(scenarios)  # over every scenario, so a name never depends on show_hidden
+    drawn = pictured(student, scenarios, show_hidden)
+    pictures = {scen: names[scen] for scen in drawn}
+    for scen in set(scenarios) - set(drawn):
+        # A staff copy written here before (--show-hidden) drew it: it must not stay beside
+        # the student's pages, where index.html would embed it.
+        (folder / names[scen]).unlink(missing_ok=True)
+    for scen in drawn:
         checks = [c for c in student.checks if c.scenario == scen and _visible(c, show_hidden)]
         title = f"{student.id}: {scen}"
         png = scenario_png(trajectories[scen], checks, title, verdict=student.verdict,
