@@ -209,6 +209,28 @@ def test_a_syntax_error_gets_a_text_card_and_no_empty_axes(lab6):
     _close(fig)
 
 
+def test_a_check_failed_with_points_says_how_many_and_why(lab6):
+    """``requires`` scales a check's credit: dave_wrong_fe's roll on Lab 6 stayed 23.9° ≤ 40°
+    and earned 8.69 of 10 (× 87 %, the credit of 'yaw rise time'), recorded as not passed. The
+    picture read "largest |φ| 23.9° ≤ 40°: FAILED", which a student can only dispute: it must
+    say the points and that the check's own bound held. A rise time past its bound with
+    ``partial`` earns points too, and says it is partial credit."""
+    result, trajs = lab6["alice_good"]
+    roll = next(c for c in result.checks if c.metric == "angle_bound")
+    rise = next(c for c in result.checks if c.metric == "rise_time" and c.scenario == "yaw step")
+    scaled = replace(roll, score=8.687389, passed=False,
+                     message=f"{roll.message}; × 87 %, the credit of 'yaw rise time'")
+    partial = replace(rise, score=13.03, passed=False, bound=0.9,
+                      message="rise time 0.999 s > 0.9 s; partial credit 87 %")
+    fig = scenario_figure(trajs["yaw step"], [scaled, partial], "t")
+    fig.canvas.draw()
+    texts = " ".join(_texts(fig)).replace("\n", " ")
+    assert re.search(r"≤ 40°: FAILED, 8\.69 of 10 points \(its own bound held; scaled by the "
+                     r"credit of a check it requires\)", texts), texts
+    assert re.search(r"> 0\.9 s: FAILED, 13 of 15 points \(partial credit\)", texts), texts
+    _close(fig)
+
+
 @pytest.mark.parametrize("huge", [1.7e308, 1e300, float("inf")])
 def test_absurd_commands_still_get_their_picture_with_the_excursion_written(lab5, lab6, huge):
     """A student may return any finite float (tests/hostile/huge_pwm returns 1.7e308): the

@@ -24,7 +24,8 @@ What each metric draws (the numbers come from the grader's own code, :mod:`wblab
 
 Bands are shaded (alpha 0.3) with an edge. A check skipped by ``requires`` or by a stopped
 scenario (its message starts with :data:`~wblab.grade.results.NOT_SCORED`) is drawn grey and
-labelled "not scored", never "FAILED". A flight that stopped early (an exception, a timeout, …)
+labelled "not scored", never "FAILED"; one that failed with points says how many and why
+(:func:`result_text`). A flight that stopped early (an exception, a timeout, …)
 gets a vertical line at the time it stopped, with why; a scenario in which nothing flew (a
 syntax error) gets a text card with the verdict and message instead of an empty axis. Every
 font is at least 9 pt at the saved 100 dpi, and the legends sit to the right of the axes, off
@@ -65,6 +66,29 @@ def check_status(c: CheckResult) -> str:
     if is_not_scored(c):
         return "not scored"
     return "passed" if c.passed else "FAILED"
+
+
+def result_text(c: CheckResult) -> str:
+    """The result written at a check's point: :func:`check_status`, and for a check that failed
+    with points, how many and why: its own bound held and ``requires`` scaled its credit (the
+    grader records it as not passed, so "23.9° ≤ 40°: FAILED" alone reads as a contradiction),
+    or it missed and earned partial credit."""
+    status = check_status(c)
+    score, top = finite_or_none(c.score), finite_or_none(c.max_score)
+    if status != "FAILED" or not score or score <= 0 or top is None:
+        return status
+    from wblab.grade.checks import linear_credit
+    from wblab.grade.rubric import METRICS
+
+    bound, measured = finite_or_none(c.bound), finite_or_none(c.measured)
+    comparison = METRICS.get(c.metric, (None,))[0]
+    # A pass/fail metric (PWM limits, finite) has no partial credit of its own: its points can
+    # only have been scaled.
+    held = comparison is None or (bound is not None and measured is not None
+                                  and linear_credit(comparison, bound, None, measured)[0])
+    why = ("its own bound held; scaled by the credit of a check it requires" if held
+           else "partial credit")
+    return f"FAILED, {_g(score)} of {_g(top)} points ({why})"
 
 
 def _mpl(text: object, limit: int = 80) -> str:
@@ -261,11 +285,11 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> boo
         if m.rise_end is not None:
             txt = (f"rise time (10 %→90 %) {_g(measured)} s{_vs(c)}" if measured is not None
                    else "reached 90 %")
-            pa.note(te + m.rise_end, y90, f"{txt}: {check_status(c)}", color)
+            pa.note(te + m.rise_end, y90, f"{txt}: {result_text(c)}", color)
         elif m.peak is not None:
             got = 100 * (m.peak - m.y0) / m.step
             pa.note(te + m.peak_time, k(m.peak),
-                    f"rise time: got to {_g(got)} % of the step, needs 90 %: {check_status(c)}", color)
+                    f"rise time: got to {_g(got)} % of the step, needs 90 %: {result_text(c)}", color)
         return True
     if c.metric in ("overshoot", "damping"):
         if c.metric == "overshoot" and bound is not None:
@@ -277,12 +301,12 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> boo
             what = (f"overshoot {_g(m.overshoot_pct)} %{_vs(c)}" if c.metric == "overshoot" else
                     f"ζ {'≥ 1' if m.zeta_bound else _g(m.zeta) if m.zeta is not None else 'none'}"
                     f"{_vs(c)} (from the overshoot, {_g(m.overshoot_pct)} %)")
-            pa.note(te + m.peak_time, k(m.peak), f"{what}: {check_status(c)}", color)
+            pa.note(te + m.peak_time, k(m.peak), f"{what}: {result_text(c)}", color)
         elif m.peak is not None:  # never arrived: nothing to measure, said where it stalled
             why = clean_text(m.notes[0], 60) if m.notes else "not reached"
             pa.note(te + m.peak_time, k(m.peak),
                     f"{'overshoot' if c.metric == 'overshoot' else 'ζ'} not measured: {why}: "
-                    f"{check_status(c)}", color)
+                    f"{result_text(c)}", color)
         return True
     if c.metric == "settling_time":
         band = m.settle_band * abs(step)
@@ -295,17 +319,17 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> boo
             x = te + m.settling_time
             y = float(np.interp(x, pa.t, k(pa.y))) if pa.t.size else r
             pa.note(x, y, f"in the band from t = {_g(x)} s: settling time "
-                          f"{_g(m.settling_time)} s{_vs(c)}: {check_status(c)}", color)
+                          f"{_g(m.settling_time)} s{_vs(c)}: {result_text(c)}", color)
         else:
             pa.note(end, float(np.interp(end, pa.t, k(pa.y))) if pa.y.size else r,
-                    f"not settled by {_g(end)} s: {check_status(c)}", color)
+                    f"not settled by {_g(end)} s: {result_text(c)}", color)
         return True
     if c.metric == "steady_state_error" and m.hold is not None and m.final_value is not None:
         ax.axvspan(end - m.hold, end, color=color, alpha=BAND_ALPHA, ec=color, lw=1.2,
                    label=_wrap(f"{head}; averaged over this hold"))
         err = f"{_g(measured)}°" if measured is not None else "not measured"
         pa.note(end - m.hold / 2, k(m.final_value),
-                f"steady-state error {err}{_vs(c)}: {check_status(c)}", color)
+                f"steady-state error {err}{_vs(c)}: {result_text(c)}", color)
         return True
     return False
 
@@ -331,7 +355,7 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
             j = int(np.argmax(np.where(ok, np.abs(y), -np.inf)))
             val = f"{_g(measured)}°" if measured is not None else f"{_g(abs(y[j]))}°"
             pa.note(float(t[mask][j]), float(y[j]), f"largest |{_SYMBOL[c.signal]}| {val}{_vs(c)}: "
-                                                   f"{check_status(c)}", color)
+                                                   f"{result_text(c)}", color)
         return True
     if c.metric == "tracking_rms" and mask.any():
         ax.axvspan(t[mask][0], t[mask][-1], color=color, alpha=BAND_ALPHA * 0.5, ec=color, lw=1.2,
@@ -339,7 +363,7 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
         val = f"{_g(measured)}°" if measured is not None else "not measured"
         y = np.degrees(traj.angle(c.signal))[mask]
         pa.note(float(t[mask][len(y) // 2]), float(y[len(y) // 2]),
-                f"tracking RMS {val}{_vs(c)}: {check_status(c)}", color)
+                f"tracking RMS {val}{_vs(c)}: {result_text(c)}", color)
         return True
     return False
 
@@ -357,7 +381,7 @@ def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, hea
             j, side = np.unravel_index(int(np.argmax(over)), over.shape)
             worst = max(0.0, float(over[j, side]))
             txt = (f"left [0, 100] by {_g(worst)} PWM" if worst > 0 else "within [0, 100]")
-            pa.note(float(t[j]), float(cmd[j, side]), f"{txt}: {check_status(c)}", color)
+            pa.note(float(t[j]), float(cmd[j, side]), f"{txt}: {result_text(c)}", color)
         return True
     if c.metric in ("saturation_fraction", "finite"):
         ax.plot([], [], "s", color=color, label=_wrap(head))
@@ -366,7 +390,7 @@ def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, hea
             frac = (f"saturated {_g(100 * val)} % of the time{_vs(c)}" if val is not None
                     else "not measured")
             pa.note(float(t[len(t) // 2]), float(np.clip(cmd[len(t) // 2, 0], -10, 110)),
-                    f"{frac}: {check_status(c)}", color)
+                    f"{frac}: {result_text(c)}", color)
         return True
     return False
 
@@ -397,7 +421,7 @@ def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
     if ok.any():
         j = int(np.argmax(np.where(ok, np.abs(err), -np.inf)))
         pa.note(float(tw[j]), float(err[j]),
-                f"|F − F_e| {_g(abs(err[j]))} N{_vs(c)}: {check_status(c)}", color)
+                f"|F − F_e| {_g(abs(err[j]))} N{_vs(c)}: {result_text(c)}", color)
         # The scale of the judged samples: a bound of 0.05 N drowns under the steps' spikes.
         shown = _shown(err[ok])
         pa.focus += [float(np.min(shown)), float(np.max(shown)), -2 * bound, 2 * bound]
