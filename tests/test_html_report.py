@@ -151,6 +151,19 @@ def test_show_hidden_needs_a_report_dir(tmp_path):
     assert_one_line_error(r, "--show-hidden", "--report-dir")
 
 
+def test_a_report_dir_that_cannot_be_a_folder_is_refused_before_anyone_is_graded(tmp_path):
+    """As --out is: a --report-dir that is a file (or under one) was found only after the whole
+    class was graded, and every student's record said 'infrastructure' (their reports could
+    not be written); it is one line, exit status 2, and no result is written."""
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for bad, why in ((afile, "not a folder"), (afile / "R", "is a file")):
+        r = run("grade", ROOT / "submissions" / "alice_good", "--report-dir", bad,
+                "--results-dir", tmp_path / "res")
+        assert_one_line_error(r, f"--report-dir {bad}", why)
+        assert not (tmp_path / "res").exists()
+
+
 def _run(students):
     return GradeRun("Lab 6 <b>", "rubrics/lab6.toml", "0" * 64, 6, "0.1.0", list(students))
 

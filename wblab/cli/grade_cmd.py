@@ -100,9 +100,11 @@ def grade(
     for f in formats:
         if f not in FORMATS:
             raise WblabError(f"--format: unknown format {f!r}; expected one of {', '.join(FORMATS)}")
-    from wblab.grade.reports.outputs import STDOUT, check_outs, write_out
+    from wblab.grade.reports.outputs import STDOUT, check_outs, check_report_dir, write_out
 
     check_outs(formats, outs)
+    if report_dir is not None:
+        check_report_dir(report_dir)
     roster_rows = None
     if roster is not None:
         from wblab.grade.lms.roster import load_roster

@@ -1,5 +1,5 @@
-"""Where ``--out`` goes: checked before anyone is graded (a run of an hour must not end in
-"cannot write"), and ``-`` for standard output."""
+"""Where ``--out`` and ``--report-dir`` go: checked before anyone is graded (a run of an hour
+must not end in "cannot write"), and ``-`` for standard output."""
 
 from __future__ import annotations
 
@@ -39,6 +39,22 @@ def check_outs(formats: list[str], outs: list[Path]) -> None:
             raise WblabError(f"--out {text}: {parent} is a file, not a folder")
         if not os.access(parent, os.W_OK | os.X_OK):
             raise WblabError(f"--out {text}: the folder {parent} is not writable")
+
+
+def check_report_dir(folder: Path) -> None:
+    """One line when ``--report-dir`` cannot be the folder it must be: a file, under a file, or
+    in a folder that is not writable. Checked before anyone is graded, as ``--out`` is: found
+    afterwards, every student's record would already say their report could not be written."""
+    text = str(folder)
+    if folder.exists() and not folder.is_dir():
+        raise WblabError(f"--report-dir {text}: not a folder")
+    parent = Path(os.path.abspath(text))
+    while not parent.exists():  # missing folders are created when the reports are written
+        parent = parent.parent
+    if not parent.is_dir():
+        raise WblabError(f"--report-dir {text}: {parent} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise WblabError(f"--report-dir {text}: the folder {parent} is not writable")
 
 
 def write_out(fmt: str, run, out: Path | str, **options: Any) -> None:
