@@ -164,6 +164,24 @@ def test_a_report_dir_that_cannot_be_a_folder_is_refused_before_anyone_is_graded
         assert not (tmp_path / "res").exists()
 
 
+def test_the_class_pages_say_a_check_requires_skipped_is_not_scored_too():
+    """On Lab 6, dave_wrong_fe's "PWM within limits (pitch)" is not scored because the pitch
+    rise time it requires earned nothing, although his code ran to the end: the class page and
+    summary.md said not scored meant "the code did not run that far", which a TA would take as
+    a crash that did not happen."""
+    from wblab.grade.reports.class_stats import statistics_markdown
+
+    skipped = CheckResult("pwm", "pitch step", 0.0, 5.0, False, 0.0, None,
+                          "not scored: 'pitch rise time' earned no credit (PWM commands stayed in [0, 100])",
+                          metric="pwm_limits")
+    run_ = _run([StudentResult("dave", 0.0, 5.0, "ok", "ran to the end of every scenario", [skipped])])
+    stats = class_statistics(run_)
+    assert stats["checks"][0]["not_scored"] == 1
+    for text in (class_html(run_, stats), statistics_markdown(stats)):
+        note = re.search(r"Not scored: [^<\n]*", text)[0]
+        assert "requires" in note and "did not run that far" not in note, note
+
+
 def _run(students):
     return GradeRun("Lab 6 <b>", "rubrics/lab6.toml", "0" * 64, 6, "0.1.0", list(students))
 

@@ -12,7 +12,8 @@ Gradescope's or PrairieLearn's results.
   the grader failed on (``infrastructure_error``) has no real score and is left out, by id.
 * **Checks**: per rubric check (scenario, name), how many passed, failed, and were *not scored*
   (the message starts with :data:`~wblab.grade.results.NOT_SCORED`: the scenario stopped early,
-  or the code never ran), so a syntax error does not read as a failed rise time.
+  the code never ran, or a check it ``requires`` earned nothing), so a syntax error does not
+  read as a failed rise time.
 * **Identical submissions**: students whose :attr:`StudentResult.submission_hash` is the same
   (SHA-256 over the relative names and bytes of every file of the entry,
   :func:`wblab.grade.discovery.finder.content_hash`).
@@ -36,6 +37,10 @@ from typing import Any, Iterable, Sequence
 from wblab.grade.results import CheckResult, GradeRun, StudentResult, is_not_scored
 
 MOST_FAILED = 5      # how many checks "most failed" lists
+# What "not scored" means, under the checks' table of both class pages (html_report uses it).
+NOT_SCORED_NOTE = ("Not scored: the check was not judged, because its scenario stopped before it "
+                   "(a syntax error, a timeout, an exception) or a check it requires earned "
+                   "nothing; counted apart from failures.")
 MAX_SOURCE = 1 << 20  # a graded file larger than this is not read for its shape
 
 
@@ -418,7 +423,7 @@ def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "", md=None
         rate = "—" if r["pass_rate"] is None else f"{100 * r['pass_rate']:.0f} %"
         lines.append(f"| {md(r['scenario'])} | {md(r['name'])} | {r['passed']} | {r['failed']} | "
                      f"{r['not_scored']} | {rate} |")
-    lines += ["", "## Most failed", ""]
+    lines += ["", NOT_SCORED_NOTE, "", "## Most failed", ""]
     lines += [f"- {md(r['scenario'])} / {md(r['name'])}: failed by {r['failed']} of {r['total']}"
               for r in stats["most_failed"]] or ["- none"]
     lines += ["", "## Identical submissions (same files, byte for byte)", ""]

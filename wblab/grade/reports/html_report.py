@@ -35,7 +35,7 @@ from typing import Any, Sequence
 from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
-from wblab.grade.reports.class_stats import check_status, new_shape_groups
+from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
 from wblab.grade.reports.student_report import bound_cell, measured_cell
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
@@ -390,9 +390,8 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
         parts.append(f"<tr><td>{_h(r['scenario'], 300)}</td><td>{_h(r['name'], 300)}</td>"
                      f"<td class=\"num\">{r['passed']}</td><td class=\"num\">{r['failed']}</td>"
                      f"<td class=\"num\">{r['not_scored']}</td><td class=\"num\">{rate}</td></tr>\n")
-    parts.append("</tbody>\n</table>\n<p class=\"note\">Not scored: the code did not run that far "
-                 "(a syntax error, a timeout, an exception earlier in the scenario), counted apart "
-                 "from failures.</p>\n<h2>Most failed</h2>\n")
+    parts.append(f"</tbody>\n</table>\n<p class=\"note\">{html.escape(NOT_SCORED_NOTE)}</p>\n"
+                 "<h2>Most failed</h2>\n")
     mf = stats["most_failed"]
     parts.append("<ol>\n" + "".join(f"<li>{_h(r['scenario'], 300)} / {_h(r['name'], 300)}: failed by "
                                     f"{r['failed']} of {r['total']}</li>\n" for r in mf) + "</ol>\n"
