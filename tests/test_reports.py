@@ -479,6 +479,24 @@ def test_student_report_of_broken_and_hostile_submissions_stays_inside_out_dir(t
     assert "not scored: exception" in (broken / "summary.md").read_text(encoding="utf-8")
 
 
+def test_summary_gives_points_as_the_students_html_page_does():
+    """dave_wrong_fe on Lab 6: summary.md said "41.062168 / 100" and "13.031084 / 15" where his
+    index.html says 41.06 and 13.03; the two pages handed to one student must agree (the
+    records keep every digit)."""
+    from dataclasses import replace
+
+    from wblab.grade.reports.html_report import student_html
+    from wblab.grade.reports.student_report import summary_markdown
+
+    bob = failing_student()
+    rise = replace(bob.checks[0], score=13.031084, max_score=15.0)
+    bob = replace(bob, score=41.062168, max_score=100.0, checks=[rise, *bob.checks[1:]])
+    summary, page = summary_markdown(bob, {}), student_html(bob)
+    assert "**Score:** 41.06 / 100" in summary and ">41.06</span> / 100" in page
+    assert "| 13.03 / 15 |" in summary and ">13.03 / 15<" in page
+    assert "41.062168" not in summary and "13.031084" not in summary
+
+
 def test_a_scenario_whose_checks_are_all_hidden_gets_no_picture_on_the_students_page(tmp_path):
     """Its flight shows the hidden test itself (the step, its size and time), which a student
     could tune for; a staff copy draws it. A picture left from an earlier --show-hidden run into

@@ -37,7 +37,7 @@ from urllib.parse import quote
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.reports.student_report import bound_cell, measured_cell
+from wblab.grade.reports.student_report import bound_cell, measured_cell, points_text
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
 INDEX = "index.html"
@@ -145,10 +145,9 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
 
 
 def _points(value: object) -> str:
-    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``). The records,
-    ``data-sort`` and the JSON keep every digit."""
-    v = finite_or_none(value)
-    return "—" if v is None else fmt_number(round(v, 2))
+    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``), as summary.md
+    gives them. The records, ``data-sort`` and the JSON keep every digit."""
+    return points_text(value)
 
 
 # The student's page -----------------------------------------------------------------------------

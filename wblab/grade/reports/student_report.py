@@ -36,8 +36,8 @@ from wblab.trajectory import Trajectory
 MAX_CELL = 300
 
 __all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "pictured", "png_names",
-           "scenario_figure", "scenario_order", "scenario_png", "student_dir", "summary_markdown",
-           "write_student_report"]
+           "points_text", "scenario_figure", "scenario_order", "scenario_png", "student_dir",
+           "summary_markdown", "write_student_report"]
 
 
 def student_dir(out_dir: Path | str, student_id: str) -> Path:
@@ -95,6 +95,13 @@ def md(text: object, limit: int = MAX_CELL) -> str:
     return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
 
 
+def points_text(value: object) -> str:
+    """Points and scores for reading: to 0.01 (``41.06``, ``100``), "—" when not a number; the
+    same on summary.md and index.html (the records keep every digit)."""
+    v = finite_or_none(value)
+    return "—" if v is None else fmt_number(round(v, 2))
+
+
 def measured_cell(c: CheckResult) -> str:
     """The Measured cell: the value with its unit, or "—" when nothing was measured."""
     v = finite_or_none(c.measured)
@@ -120,7 +127,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
     (result — passed, **failed** or not scored —, measured value and bound with their units,
     points), every visible check's message, and the pictures."""
     lines = [f"# wblab grade: {md(student.id, 200)}", "",
-             f"- **Score:** {fmt_number(student.score)} / {fmt_number(student.max_score)}",
+             f"- **Score:** {points_text(student.score)} / {points_text(student.max_score)}",
              f"- **Verdict:** {md(student.verdict, 40)}",
              f"- **Isolation:** {md(student.isolation or 'none (nothing ran)', 40)}",
              f"- **Message:** {md(student.message, 2000)}", ""]
@@ -134,9 +141,9 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
             result = "**failed**" if status == "FAILED" else status
             measured, bound = measured_cell(c), bound_cell(c)
             cells = [result, md(measured), md(bound),
-                     f"{fmt_number(c.score)} / {fmt_number(c.max_score)}"]
+                     f"{points_text(c.score)} / {points_text(c.max_score)}"]
         else:
-            cells = ["hidden", "hidden", "hidden", f"hidden / {fmt_number(c.max_score)}"]
+            cells = ["hidden", "hidden", "hidden", f"hidden / {points_text(c.max_score)}"]
         lines.append(f"| {md(c.scenario)} | {md(c.name)} | " + " | ".join(cells) + " |")
     visible = [c for c in student.checks if _visible(c, show_hidden)]
     if visible:
