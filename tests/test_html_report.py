@@ -120,6 +120,23 @@ def test_hostile_ids_stay_in_the_report_folder_and_links_find_their_page(tmp_pat
     assert {student_href(i) for i in ids} == set(hrefs)
 
 
+def test_the_class_page_links_only_pages_that_were_written(tmp_path):
+    """A student whose report could not be written (the grader failed there: 'infrastructure')
+    has no index.html; the class page linked it anyway, a dead link on the page staff use to
+    find them. Their row stays, with the id as text and why there is no page."""
+    out = tmp_path / "R"
+    written, missing = _student("alice"), _student("bob", infrastructure_error=True)
+    write_student_page(out, written, [])
+    run_ = _run([written, missing])
+    index = write_class_report(out, run_, class_statistics(run_)).read_text()
+    hrefs = re.findall(r'<a href="([^"]+)">', index)
+    assert hrefs == [student_href("alice")]
+    rows = _Rows()
+    rows.feed(index)
+    assert rows.ids == ["alice", "bob"]
+    assert "bob (no page: its report was not written)" in index
+
+
 def test_the_same_results_give_the_same_bytes(tmp_path):
     students = [_student("b"), _student("a", submission_hash="h"), _student("c", submission_hash="h")]
     one, two = tmp_path / "one", tmp_path / "two"

@@ -318,8 +318,9 @@ def _groups_html(groups: Sequence[Sequence[str]]) -> str:
     return "<ul>\n" + "".join(f"<li>{', '.join(_h(i, 200) for i in g)}</li>\n" for g in groups) + "</ul>\n"
 
 
-def class_html(run: GradeRun, stats: dict[str, Any]) -> str:
-    """The text of the class ``index.html`` (staff only: every student, every check)."""
+def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = None) -> str:
+    """The text of the class ``index.html`` (staff only: every student, every check).
+    ``pages``: the ids whose own page exists (None: all); the others are not linked."""
     students = sorted(run.students, key=lambda s: (str(s.id), s.submission_hash))
     keys = _check_keys(run, stats)
     isolations = sorted({s.isolation for s in students if s.isolation})
@@ -339,7 +340,9 @@ def class_html(run: GradeRun, stats: dict[str, Any]) -> str:
     rows = []
     for s in students:
         by_key = {(c.scenario, c.name): c for c in s.checks}
-        cells = [f"<td data-sort=\"{_h(s.id, 200)}\"><a href=\"{student_href(s.id)}\">{_h(s.id, 200)}</a></td>",
+        name = (f"<a href=\"{student_href(s.id)}\">{_h(s.id, 200)}</a>" if pages is None or s.id in pages
+                else f"{_h(s.id, 200)} (no page: its report was not written)")
+        cells = [f"<td data-sort=\"{_h(s.id, 200)}\">{name}</td>",
                  f"<td class=\"num\" data-sort=\"{fmt_number(s.score) or 0}\">{_points(s.score)} / {_points(s.max_score)}</td>",
                  f"<td>{_h(s.verdict, 40)}</td>"]
         for key in keys:
@@ -429,9 +432,13 @@ def write_class_report(out_dir: Path | str, run: GradeRun, stats: dict[str, Any]
     staff; returns the index's path."""
     from wblab.grade.reports.class_stats import statistics_markdown
 
+    from wblab.grade.reports.student_report import student_dir
+
     out = Path(out_dir)
     index = _class_file(out, INDEX)
-    atomic_write_text(index, class_html(run, stats))
+    # A student whose report failed (the grader's fault) has no page: no dead link to it.
+    pages = {s.id for s in run.students if (student_dir(out, s.id) / INDEX).is_file()}
+    atomic_write_text(index, class_html(run, stats, pages))
     atomic_write_text(_class_file(out, "summary.md"),
                       statistics_markdown(stats, rubric_name=run.rubric_name))
     return index
