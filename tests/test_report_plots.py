@@ -231,6 +231,22 @@ def test_a_check_failed_with_points_says_how_many_and_why(lab6):
     _close(fig)
 
 
+def test_a_response_that_never_moved_got_to_0_percent_not_minus_0(lab6):
+    """A downward step (the head held at 40° and commanded to 30°) that never moves got to
+    0.0 / −10 = −0.0 of it, which the note printed as "got to -0 % of the step"."""
+    result, trajs = lab6["alice_good"]
+    traj = trajs["pitch step"]
+    x = traj.x.copy()
+    x[:, 1] = np.radians(40.0)  # θ, all along
+    stuck = replace(traj, x=x)
+    rise = next(c for c in result.checks if c.scenario == "pitch step" and c.metric == "rise_time")
+    rise = replace(rise, score=0.0, passed=False, measured=None, message="rise time not measured")
+    fig = scenario_figure(stuck, [rise], "t")
+    texts = " ".join(_texts(fig)).replace("\n", " ")
+    assert "got to 0 % of the step" in texts and "-0" not in texts, texts
+    _close(fig)
+
+
 @pytest.mark.parametrize("huge", [1.7e308, 1e300, float("inf")])
 def test_absurd_commands_still_get_their_picture_with_the_excursion_written(lab5, lab6, huge):
     """A student may return any finite float (tests/hostile/huge_pwm returns 1.7e308): the

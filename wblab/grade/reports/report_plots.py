@@ -117,7 +117,8 @@ def _wrap(text: str, width: int = 46) -> str:
 
 
 def _g(v: float) -> str:
-    return f"{v:.3g}"
+    """``v`` to 3 significant digits; −0.0 (0 divided by a downward step) as "0", not "-0"."""
+    return f"{v + 0.0:.3g}"
 
 
 def metric_unit(metric: str) -> str:
