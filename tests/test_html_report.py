@@ -556,3 +556,26 @@ def test_a_students_page_fits_the_window_whatever_the_student_wrote(browser, tmp
     assert width[0] <= width[1], width
     # Still there, only wrapped.
     assert tab.js("document.querySelector('#checks tbody td:last-child').textContent").count("A") > 900
+
+
+def test_the_pages_policy_runs_only_their_own_script(browser, tmp_path):
+    """Escaping is the first defence against a student's text; the Content-Security-Policy is
+    the second, and with script-src 'unsafe-inline' it stopped no inline script or handler at
+    all. A student's page now runs no script, the class page only its own sorter (by hash):
+    markup that got through would stay inert, and the sorter still sorts."""
+    s = _student("alice")
+    run_ = _run([s, _student("bob")])
+    injected = ("<script>document.title = 'pwned';</script>"
+                "<img src=\"data:,x\" onerror=\"document.title = 'pwned'\">")
+    for name, page in (("student.html", student_html(s)),
+                       ("class.html", class_html(run_, class_statistics(run_)))):
+        path = tmp_path / name
+        path.write_text(page.replace("<body>\n", "<body>\n" + injected, 1), encoding="utf-8")
+        tab = Tab(browser)
+        tab.open(path)
+        assert tab.js("document.title") != "pwned", name
+        if name == "class.html":
+            assert tab.js("document.querySelector('#class-table th').title") == "sort by this column"
+            tab.click("#class-table thead th:nth-child(2)")
+            assert tab.js("document.querySelector('#class-table th:nth-child(2)')"
+                          ".getAttribute('aria-sort')") == "ascending"

@@ -4,7 +4,8 @@ student (the student's own), each one self-contained file.
 Self-contained means a page opened from disk, mailed, or uploaded to an LMS shows everything
 with no network: the CSS and the little JavaScript are inline, every picture is a base64
 ``data:`` URI, there are no web fonts, and a Content-Security-Policy forbids loading anything
-else (so a stray URL in a student's string could not fetch either). The bytes depend only on
+else (so a stray URL in a student's string could not fetch either) and running any script but
+the class page's sorter (by its hash). The bytes depend only on
 the results (no timestamp, no host name, sorted where order is not the rubric's), so a regrade
 that changes nothing changes no file.
 
@@ -29,6 +30,7 @@ the report folder, and links are percent-encoded.
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 from pathlib import Path
 from typing import Any, Sequence
@@ -44,9 +46,20 @@ INDEX = "index.html"
 MAX_PNG = 20 * 1024 * 1024  # a picture larger than this is not embedded (it is not ours)
 MAX_OUTPUT = 20_000          # printed output shown on a staff page, per stream
 
-# Nothing is fetched: pictures are data: URIs, style and script inline.
-_CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
+# Nothing is fetched: pictures are data: URIs, style and script inline. Scripts: none on a
+# student's page, and on the class page only its own sorter, allowed by its hash, so markup of a
+# student's that escaped the escaping would still run nothing (no inline script, no onerror=).
+_CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src {scripts}; "
         "base-uri 'none'; form-action 'none'")
+
+
+def _csp(script: str) -> str:
+    """The page's Content-Security-Policy: ``script`` (the page's one inline script, or "")
+    allowed by its SHA-256, nothing else."""
+    if not script:
+        return _CSP.format(scripts="'none'")
+    digest = base64.b64encode(hashlib.sha256(script.encode("utf-8")).digest()).decode("ascii")
+    return _CSP.format(scripts=f"'sha256-{digest}'")
 
 # overflow-wrap: a student's text (an exception message, an id) may be one very long word; it
 # wraps where it must instead of widening the page. Only the message column of a table gets it:
@@ -127,7 +140,7 @@ def _h(text: object, limit: int = 2000, *, multiline: bool = False) -> str:
 
 def _page(title: str, body: str, *, script: str = "") -> str:
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-            f"<meta http-equiv=\"Content-Security-Policy\" content=\"{_CSP}\">\n"
+            f"<meta http-equiv=\"Content-Security-Policy\" content=\"{_csp(script)}\">\n"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
             "<meta name=\"referrer\" content=\"no-referrer\">\n"
             f"<title>{title}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n{body}"
