@@ -479,6 +479,24 @@ def test_student_report_of_broken_and_hostile_submissions_stays_inside_out_dir(t
     assert "not scored: exception" in (broken / "summary.md").read_text(encoding="utf-8")
 
 
+def test_labs_1_to_4_measured_values_say_they_are_relative_errors():
+    """dave_wrong_fe's F_e on Lab 4 has the wrong sign: the table said "Measured 2, Bound
+    ≤ 0.005" beside an answer of −5.22 N, which reads as his F_e being 2. What labs 1–4 measure
+    is the largest relative error (the energy check: the relative drift), and the cells say so."""
+    from wblab.grade.reports.html_report import student_html
+    from wblab.grade.reports.student_report import summary_markdown
+
+    fe = _check("answers at θ_e = 0°", "equilibrium force F_e", "answer", "", score=0, max_score=15,
+                passed=False, measured=2.0, bound=0.005, message="F_e has the wrong sign")
+    drift = _check("free flights", "energy", "energy", "", score=10, max_score=10, passed=True,
+                   measured=1e-9, bound=1e-6, message="relative drift 1e-09 ≤ 1e-06")
+    s = StudentResult("dave", 0.0, 25.0, "ok", "answered", [fe, drift])
+    summary = summary_markdown(s, {})
+    assert "| **failed** | 2 (relative error) | ≤ 0.005 (relative error) | 0 / 15 |" in summary
+    assert "| passed | 1e-09 (relative drift) | ≤ 1e-06 (relative drift) |" in summary
+    assert "2 (relative error)" in student_html(s)
+
+
 def test_summary_gives_points_as_the_students_html_page_does():
     """dave_wrong_fe on Lab 6: summary.md said "41.062168 / 100" and "13.031084 / 15" where his
     index.html says 41.06 and 13.03; the two pages handed to one student must agree (the

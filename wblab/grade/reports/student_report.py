@@ -102,10 +102,21 @@ def points_text(value: object) -> str:
     return "—" if v is None else fmt_number(round(v, 2))
 
 
+def _relative(metric: str) -> str:
+    """" (relative error)" for the metrics of labs 1–4, which measure the largest relative error
+    of what the student's function or answer gave (" (relative drift)" for energy), else "": a
+    bare "2" beside a wrong F_e reads as the student's F_e."""
+    from wblab.grade.models.schema import MODEL_METRICS
+
+    if metric not in MODEL_METRICS:
+        return ""
+    return " (relative drift)" if metric == "energy" else " (relative error)"
+
+
 def measured_cell(c: CheckResult) -> str:
     """The Measured cell: the value with its unit, or "—" when nothing was measured."""
     v = finite_or_none(c.measured)
-    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4)
+    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
 
 
 def bound_cell(c: CheckResult) -> str:
@@ -118,7 +129,7 @@ def bound_cell(c: CheckResult) -> str:
     if v is None:
         return "—"
     op = {"max": "≤ ", "min": "≥ "}.get(METRICS.get(c.metric, ("max",))[0] or "", "")
-    return op + with_unit(v, metric_unit(c.metric), 4)
+    return op + with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
 
 
 def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
