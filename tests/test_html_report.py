@@ -199,6 +199,26 @@ def test_the_class_pages_say_a_check_requires_skipped_is_not_scored_too():
         assert "requires" in note and "did not run that far" not in note, note
 
 
+def test_a_failing_code_comparison_still_leaves_the_class_page(tmp_path, monkeypatch):
+    """The comparison of the students' code is the statistic that reads their files; when it
+    failed, the run warned and wrote no class page at all (no table of the students, no score
+    statistics). Now the rest of the statistics and the page are written, "not compared"."""
+    import wblab.grade.reports.class_stats as cs
+
+    def broken(submissions):
+        raise RuntimeError("comparison broke")
+
+    monkeypatch.setattr(cs, "shape_groups", broken)
+    r = run("grade", ROOT / "submissions" / "alice_good", "--report-dir", tmp_path / "R",
+            "--results-dir", tmp_path / "res", "-f", "json", "-o", tmp_path / "c.json")
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert "comparison broke" in r.stderr
+    page = (tmp_path / "R" / "index.html").read_text()
+    assert "alice_good" in page and "not compared" in page
+    stats = json.loads((tmp_path / "c.json").read_text())["statistics"]
+    assert stats["scores"]["count"] == 1 and stats["compared"] is False
+
+
 def _run(students):
     return GradeRun("Lab 6 <b>", "rubrics/lab6.toml", "0" * 64, 6, "0.1.0", list(students))
 
