@@ -120,6 +120,23 @@ def test_hostile_ids_stay_in_the_report_folder_and_links_find_their_page(tmp_pat
     assert {student_href(i) for i in ids} == set(hrefs)
 
 
+def test_the_class_page_links_only_pages_that_were_written(tmp_path):
+    """A student whose report could not be written (the grader failed there: 'infrastructure')
+    has no index.html; the class page linked it anyway, a dead link on the page staff use to
+    find them. Their row stays, with the id as text and why there is no page."""
+    out = tmp_path / "R"
+    written, missing = _student("alice"), _student("bob", infrastructure_error=True)
+    write_student_page(out, written, [])
+    run_ = _run([written, missing])
+    index = write_class_report(out, run_, class_statistics(run_)).read_text()
+    hrefs = re.findall(r'<a href="([^"]+)">', index)
+    assert hrefs == [student_href("alice")]
+    rows = _Rows()
+    rows.feed(index)
+    assert rows.ids == ["alice", "bob"]
+    assert "bob (no page: its report was not written)" in index
+
+
 def test_the_same_results_give_the_same_bytes(tmp_path):
     students = [_student("b"), _student("a", submission_hash="h"), _student("c", submission_hash="h")]
     one, two = tmp_path / "one", tmp_path / "two"
@@ -149,6 +166,57 @@ def test_show_hidden_needs_a_report_dir(tmp_path):
     r = run("grade", ROOT / "submissions" / "frank_syntax", "--show-hidden",
             "--results-dir", tmp_path / "res")
     assert_one_line_error(r, "--show-hidden", "--report-dir")
+
+
+def test_a_report_dir_that_cannot_be_a_folder_is_refused_before_anyone_is_graded(tmp_path):
+    """As --out is: a --report-dir that is a file (or under one) was found only after the whole
+    class was graded, and every student's record said 'infrastructure' (their reports could
+    not be written); it is one line, exit status 2, and no result is written."""
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for bad, why in ((afile, "not a folder"), (afile / "R", "is a file")):
+        r = run("grade", ROOT / "submissions" / "alice_good", "--report-dir", bad,
+                "--results-dir", tmp_path / "res")
+        assert_one_line_error(r, f"--report-dir {bad}", why)
+        assert not (tmp_path / "res").exists()
+
+
+def test_the_class_pages_say_a_check_requires_skipped_is_not_scored_too():
+    """On Lab 6, dave_wrong_fe's "PWM within limits (pitch)" is not scored because the pitch
+    rise time it requires earned nothing, although his code ran to the end: the class page and
+    summary.md said not scored meant "the code did not run that far", which a TA would take as
+    a crash that did not happen."""
+    from wblab.grade.reports.class_stats import statistics_markdown
+
+    skipped = CheckResult("pwm", "pitch step", 0.0, 5.0, False, 0.0, None,
+                          "not scored: 'pitch rise time' earned no credit (PWM commands stayed in [0, 100])",
+                          metric="pwm_limits")
+    run_ = _run([StudentResult("dave", 0.0, 5.0, "ok", "ran to the end of every scenario", [skipped])])
+    stats = class_statistics(run_)
+    assert stats["checks"][0]["not_scored"] == 1
+    for text in (class_html(run_, stats), statistics_markdown(stats)):
+        note = re.search(r"Not scored: [^<\n]*", text)[0]
+        assert "requires" in note and "did not run that far" not in note, note
+
+
+def test_a_failing_code_comparison_still_leaves_the_class_page(tmp_path, monkeypatch):
+    """The comparison of the students' code is the statistic that reads their files; when it
+    failed, the run warned and wrote no class page at all (no table of the students, no score
+    statistics). Now the rest of the statistics and the page are written, "not compared"."""
+    import wblab.grade.reports.class_stats as cs
+
+    def broken(submissions):
+        raise RuntimeError("comparison broke")
+
+    monkeypatch.setattr(cs, "shape_groups", broken)
+    r = run("grade", ROOT / "submissions" / "alice_good", "--report-dir", tmp_path / "R",
+            "--results-dir", tmp_path / "res", "-f", "json", "-o", tmp_path / "c.json")
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert "comparison broke" in r.stderr
+    page = (tmp_path / "R" / "index.html").read_text()
+    assert "alice_good" in page and "not compared" in page
+    stats = json.loads((tmp_path / "c.json").read_text())["statistics"]
+    assert stats["scores"]["count"] == 1 and stats["compared"] is False
 
 
 def _run(students):
@@ -490,3 +558,44 @@ def test_each_students_page_in_a_browser(browser, graded):
         if s["id"] == "alice_good":
             assert len(images) >= 2  # pitch and yaw step
             _not_blank(tab.screenshot())
+
+
+def test_a_students_page_fits_the_window_whatever_the_student_wrote(browser, tmp_path):
+    """An exception message is the student's text: one 1000-character word (or a 200-character
+    id) must wrap inside the page, not push the checks table and the message off to the right
+    (the page then needs sideways scrolling to read what cost the points)."""
+    word = "A" * 5000
+    checks = [CheckResult("rise", "pitch step", 0.0, 15.0, False, None, 1.0, f"not scored: {word}",
+                          metric="rise_time", signal="theta")]
+    s = StudentResult("B" * 200, 0.0, 15.0, "exception", f"raised ValueError: {word}", checks)
+    page = write_student_page(tmp_path / "R", s, [])
+    tab = Tab(browser)
+    tab.open(page)
+    assert tab.errors() == []
+    width = tab.js("[document.documentElement.scrollWidth, window.innerWidth]")
+    assert width[0] <= width[1], width
+    # Still there, only wrapped.
+    assert tab.js("document.querySelector('#checks tbody td:last-child').textContent").count("A") > 900
+
+
+def test_the_pages_policy_runs_only_their_own_script(browser, tmp_path):
+    """Escaping is the first defence against a student's text; the Content-Security-Policy is
+    the second, and with script-src 'unsafe-inline' it stopped no inline script or handler at
+    all. A student's page now runs no script, the class page only its own sorter (by hash):
+    markup that got through would stay inert, and the sorter still sorts."""
+    s = _student("alice")
+    run_ = _run([s, _student("bob")])
+    injected = ("<script>document.title = 'pwned';</script>"
+                "<img src=\"data:,x\" onerror=\"document.title = 'pwned'\">")
+    for name, page in (("student.html", student_html(s)),
+                       ("class.html", class_html(run_, class_statistics(run_)))):
+        path = tmp_path / name
+        path.write_text(page.replace("<body>\n", "<body>\n" + injected, 1), encoding="utf-8")
+        tab = Tab(browser)
+        tab.open(path)
+        assert tab.js("document.title") != "pwned", name
+        if name == "class.html":
+            assert tab.js("document.querySelector('#class-table th').title") == "sort by this column"
+            tab.click("#class-table thead th:nth-child(2)")
+            assert tab.js("document.querySelector('#class-table th:nth-child(2)')"
+                          ".getAttribute('aria-sort')") == "ascending"

@@ -209,6 +209,69 @@ def test_a_syntax_error_gets_a_text_card_and_no_empty_axes(lab6):
     _close(fig)
 
 
+def test_a_check_failed_with_points_says_how_many_and_why(lab6):
+    """``requires`` scales a check's credit: dave_wrong_fe's roll on Lab 6 stayed 23.9° ≤ 40°
+    and earned 8.69 of 10 (× 87 %, the credit of 'yaw rise time'), recorded as not passed. The
+    picture read "largest |φ| 23.9° ≤ 40°: FAILED", which a student can only dispute: it must
+    say the points and that the check's own bound held. A rise time past its bound with
+    ``partial`` earns points too, and says it is partial credit."""
+    result, trajs = lab6["alice_good"]
+    roll = next(c for c in result.checks if c.metric == "angle_bound")
+    rise = next(c for c in result.checks if c.metric == "rise_time" and c.scenario == "yaw step")
+    scaled = replace(roll, score=8.687389, passed=False,
+                     message=f"{roll.message}; × 87 %, the credit of 'yaw rise time'")
+    partial = replace(rise, score=13.03, passed=False, bound=0.9,
+                      message="rise time 0.999 s > 0.9 s; partial credit 87 %")
+    fig = scenario_figure(trajs["yaw step"], [scaled, partial], "t")
+    fig.canvas.draw()
+    texts = " ".join(_texts(fig)).replace("\n", " ")
+    assert re.search(r"≤ 40°: FAILED, 8\.69 of 10 points \(its own bound held; scaled by the "
+                     r"credit of a check it requires\)", texts), texts
+    assert re.search(r"> 0\.9 s: FAILED, 13 of 15 points \(partial credit\)", texts), texts
+    _close(fig)
+
+
+def test_a_response_that_never_moved_got_to_0_percent_not_minus_0(lab6):
+    """A downward step (the head held at 40° and commanded to 30°) that never moves got to
+    0.0 / −10 = −0.0 of it, which the note printed as "got to -0 % of the step"."""
+    result, trajs = lab6["alice_good"]
+    traj = trajs["pitch step"]
+    x = traj.x.copy()
+    x[:, 1] = np.radians(40.0)  # θ, all along
+    stuck = replace(traj, x=x)
+    rise = next(c for c in result.checks if c.scenario == "pitch step" and c.metric == "rise_time")
+    rise = replace(rise, score=0.0, passed=False, measured=None, message="rise time not measured")
+    fig = scenario_figure(stuck, [rise], "t")
+    texts = " ".join(_texts(fig)).replace("\n", " ")
+    assert "got to 0 % of the step" in texts and "-0" not in texts, texts
+    _close(fig)
+
+
+@pytest.mark.parametrize("huge", [1.7e308, 1e300, float("inf")])
+def test_absurd_commands_still_get_their_picture_with_the_excursion_written(lab5, lab6, huge):
+    """A student may return any finite float (tests/hostile/huge_pwm returns 1.7e308): the
+    grader scores it, and its picture must not be what ends that student's grade (matplotlib
+    cannot scale an axis to 1e308; it raised LinAlgError and the student became
+    'infrastructure')."""
+    for graded, student, scenario in ((lab6, "carol_saturates", "pitch step"),
+                                      (lab5, "dave_wrong_fe", "square wave")):
+        result, trajs = graded[student]
+        traj = trajs[scenario]
+        cmd = traj.commands.copy()
+        cmd[len(cmd) // 2:] = huge
+        wild = replace(traj, u_cmd=cmd)
+        checks = [c for c in result.checks if c.scenario == scenario and c.visibility != "hidden"]
+        fig = scenario_figure(wild, checks, "huge", verdict=result.verdict, message=result.message)
+        fig.canvas.draw()
+        for ax in fig.axes:
+            lo, hi = ax.get_ylim()
+            assert np.isfinite([lo, hi]).all() and hi - lo < 1e15, (ax.get_ylabel(), lo, hi)
+        if np.isfinite(huge):
+            assert any(f"{huge - 100:.3g} PWM" in s for s in _texts(fig)), _texts(fig)
+        _close(fig)
+        assert scenario_png(wild, checks, "huge")[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_png_bytes_are_deterministic(lab6):
     result, trajs = lab6["erin_raises"]
     checks = [c for c in result.checks if c.scenario == "yaw step"]

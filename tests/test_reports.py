@@ -479,6 +479,70 @@ def test_student_report_of_broken_and_hostile_submissions_stays_inside_out_dir(t
     assert "not scored: exception" in (broken / "summary.md").read_text(encoding="utf-8")
 
 
+def test_labs_1_to_4_measured_values_say_they_are_relative_errors():
+    """dave_wrong_fe's F_e on Lab 4 has the wrong sign: the table said "Measured 2, Bound
+    ≤ 0.005" beside an answer of −5.22 N, which reads as his F_e being 2. What labs 1–4 measure
+    is the largest relative error (the energy check: the relative drift), and the cells say so."""
+    from wblab.grade.reports.html_report import student_html
+    from wblab.grade.reports.student_report import summary_markdown
+
+    fe = _check("answers at θ_e = 0°", "equilibrium force F_e", "answer", "", score=0, max_score=15,
+                passed=False, measured=2.0, bound=0.005, message="F_e has the wrong sign")
+    drift = _check("free flights", "energy", "energy", "", score=10, max_score=10, passed=True,
+                   measured=1e-9, bound=1e-6, message="relative drift 1e-09 ≤ 1e-06")
+    s = StudentResult("dave", 0.0, 25.0, "ok", "answered", [fe, drift])
+    summary = summary_markdown(s, {})
+    assert "| **failed** | 2 (relative error) | ≤ 0.005 (relative error) | 0 / 15 |" in summary
+    assert "| passed | 1e-09 (relative drift) | ≤ 1e-06 (relative drift) |" in summary
+    assert "2 (relative error)" in student_html(s)
+
+
+def test_summary_gives_points_as_the_students_html_page_does():
+    """dave_wrong_fe on Lab 6: summary.md said "41.062168 / 100" and "13.031084 / 15" where his
+    index.html says 41.06 and 13.03; the two pages handed to one student must agree (the
+    records keep every digit)."""
+    from dataclasses import replace
+
+    from wblab.grade.reports.html_report import student_html
+    from wblab.grade.reports.student_report import summary_markdown
+
+    bob = failing_student()
+    rise = replace(bob.checks[0], score=13.031084, max_score=15.0)
+    bob = replace(bob, score=41.062168, max_score=100.0, checks=[rise, *bob.checks[1:]])
+    summary, page = summary_markdown(bob, {}), student_html(bob)
+    assert "**Score:** 41.06 / 100" in summary and ">41.06</span> / 100" in page
+    assert "| 13.03 / 15 |" in summary and ">13.03 / 15<" in page
+    assert "41.062168" not in summary and "13.031084" not in summary
+
+
+def test_a_scenario_whose_checks_are_all_hidden_gets_no_picture_on_the_students_page(tmp_path):
+    """Its flight shows the hidden test itself (the step, its size and time), which a student
+    could tune for; a staff copy draws it. A picture left from an earlier --show-hidden run into
+    the same folder goes too, or the student's index.html would embed it."""
+    from dataclasses import replace
+
+    from wblab.grade.reports.html_report import write_student_page
+
+    alice = good_student()
+    secret = _check("secret step", "secret overshoot", "overshoot", "theta", score=5, max_score=5,
+                    passed=True, measured=2.83, bound=3.0, message="overshoot 2.83% ≤ 3%",
+                    visibility="hidden", edge_time=1.0)
+    alice = replace(alice, checks=[*alice.checks, secret])
+    trajs = {"pitch step": step_trajectory(), "yaw step": step_trajectory(),
+             "secret step": step_trajectory()}
+    order = ["pitch step", "yaw step", "secret step"]
+    staff = write_student_report(tmp_path, alice, trajs, show_hidden=True)
+    assert len(list(staff.glob("*.png"))) == 3  # the staff copy draws it
+    folder = write_student_report(tmp_path, alice, trajs)
+    pngs = sorted(p.name for p in folder.glob("*.png"))
+    assert len(pngs) == 2 and not any(n.startswith("secret") for n in pngs), pngs
+    summary = (folder / "summary.md").read_text(encoding="utf-8")
+    assert "![secret step]" not in summary
+    assert "| secret step | secret overshoot | hidden | hidden | hidden | hidden / 5 |" in summary
+    page = write_student_page(tmp_path, alice, order).read_text(encoding="utf-8")
+    assert page.count("<img ") == 2 and 'alt="secret step"' not in page
+
+
 def test_a_diverging_response_still_gets_its_picture(tmp_path):
     traj = step_trajectory()
     traj.x[150:, 1] = np.nan  # the response blew up mid-step

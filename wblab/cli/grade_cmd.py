@@ -101,9 +101,11 @@ def grade(
     for f in formats:
         if f not in FORMATS:
             raise WblabError(f"--format: unknown format {f!r}; expected one of {', '.join(FORMATS)}")
-    from wblab.grade.reports.outputs import STDOUT, check_outs, write_out
+    from wblab.grade.reports.outputs import STDOUT, check_outs, check_report_dir, write_out
 
     check_outs(formats, outs)
+    if report_dir is not None:
+        check_report_dir(report_dir)
     roster_rows = None
     if roster is not None:
         from wblab.grade.lms.roster import load_roster
@@ -201,8 +203,15 @@ def grade(
         try:
             stats = run.statistics = class_statistics(run, subs)
         except Exception as exc:  # every grade is saved: a statistic must not lose the reports
-            warning_line(f"the class statistics could not be computed ({type(exc).__name__}: "
-                         f"{exc}); the grades and reports are written without them")
+            # The code comparison is the part that reads the students' files; without it the
+            # scores and pass rates (and the class page, the table of every student) remain.
+            try:
+                stats = run.statistics = class_statistics(run)
+                warning_line(f"the students' code could not be compared ({type(exc).__name__}: "
+                             f"{exc}); the other class statistics are written, 'not compared'")
+            except Exception:
+                warning_line(f"the class statistics could not be computed ({type(exc).__name__}: "
+                             f"{exc}); the grades and reports are written without them")
     if results_dir is not None:  # the summary again, with what only the command knows
         from wblab.grade.classroom import ResultStore
 

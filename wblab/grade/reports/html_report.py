@@ -4,7 +4,8 @@ student (the student's own), each one self-contained file.
 Self-contained means a page opened from disk, mailed, or uploaded to an LMS shows everything
 with no network: the CSS and the little JavaScript are inline, every picture is a base64
 ``data:`` URI, there are no web fonts, and a Content-Security-Policy forbids loading anything
-else (so a stray URL in a student's string could not fetch either). The bytes depend only on
+else (so a stray URL in a student's string could not fetch either) and running any script but
+the class page's sorter (by its hash). The bytes depend only on
 the results (no timestamp, no host name, sorted where order is not the rubric's), so a regrade
 that changes nothing changes no file.
 
@@ -29,25 +30,40 @@ the report folder, and links are percent-encoded.
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 from pathlib import Path
 from typing import Any, Sequence
 from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
-from wblab.grade.reports.class_stats import check_status, new_shape_groups
+from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.reports.student_report import bound_cell, measured_cell
+from wblab.grade.reports.student_report import bound_cell, measured_cell, points_text
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
 INDEX = "index.html"
 MAX_PNG = 20 * 1024 * 1024  # a picture larger than this is not embedded (it is not ours)
 MAX_OUTPUT = 20_000          # printed output shown on a staff page, per stream
 
-# Nothing is fetched: pictures are data: URIs, style and script inline.
-_CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
+# Nothing is fetched: pictures are data: URIs, style and script inline. Scripts: none on a
+# student's page, and on the class page only its own sorter, allowed by its hash, so markup of a
+# student's that escaped the escaping would still run nothing (no inline script, no onerror=).
+_CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src {scripts}; "
         "base-uri 'none'; form-action 'none'")
 
+
+def _csp(script: str) -> str:
+    """The page's Content-Security-Policy: ``script`` (the page's one inline script, or "")
+    allowed by its SHA-256, nothing else."""
+    if not script:
+        return _CSP.format(scripts="'none'")
+    digest = base64.b64encode(hashlib.sha256(script.encode("utf-8")).digest()).decode("ascii")
+    return _CSP.format(scripts=f"'sha256-{digest}'")
+
+# overflow-wrap: a student's text (an exception message, an id) may be one very long word; it
+# wraps where it must instead of widening the page. Only the message column of a table gets it:
+# on every cell, the browser would squeeze the short columns ("passed") to one letter a line.
 _CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,Helvetica,Arial,sans-serif;margin:1.5em;
 color:#1b1b1b;background:#fff;line-height:1.4}
@@ -65,6 +81,7 @@ pre{background:#f7f7f7;border:1px solid #ddd;padding:.5em;white-space:pre-wrap;o
 img{max-width:100%;height:auto;border:1px solid #ddd}
 .note{color:#555}
 .wide{overflow-x:auto}
+h1,p,li,figcaption,td.msg{overflow-wrap:anywhere}
 #class-table td,#class-table th{font-size:.9em}
 """
 
@@ -123,7 +140,7 @@ def _h(text: object, limit: int = 2000, *, multiline: bool = False) -> str:
 
 def _page(title: str, body: str, *, script: str = "") -> str:
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-            f"<meta http-equiv=\"Content-Security-Policy\" content=\"{_CSP}\">\n"
+            f"<meta http-equiv=\"Content-Security-Policy\" content=\"{_csp(script)}\">\n"
             "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
             "<meta name=\"referrer\" content=\"no-referrer\">\n"
             f"<title>{title}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n{body}"
@@ -141,10 +158,9 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
 
 
 def _points(value: object) -> str:
-    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``). The records,
-    ``data-sort`` and the JSON keep every digit."""
-    v = finite_or_none(value)
-    return "—" if v is None else fmt_number(round(v, 2))
+    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``), as summary.md
+    gives them. The records, ``data-sort`` and the JSON keep every digit."""
+    return points_text(value)
 
 
 # The student's page -----------------------------------------------------------------------------
@@ -209,11 +225,11 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
                         f"<td class=\"num\">{_h(measured_cell(c))}</td>"
                         f"<td class=\"num\">{_h(bound_cell(c))}</td>"
                         f"<td class=\"num\">{_points(c.score)} / {_points(c.max_score)}</td>"
-                        f"<td>{_h(c.message, 1000)}</td></tr>")
+                        f"<td class=\"msg\">{_h(c.message, 1000)}</td></tr>")
         else:
             rows.append(f"<tr class=\"hidden\"><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         "<td>hidden</td><td class=\"num\">hidden</td><td class=\"num\">hidden</td>"
-                        f"<td class=\"num\">hidden / {_points(c.max_score)}</td><td>hidden</td></tr>")
+                        f"<td class=\"num\">hidden / {_points(c.max_score)}</td><td class=\"msg\">hidden</td></tr>")
     parts.append("<h2>Checks</h2>\n<table id=\"checks\">\n<thead><tr><th>Scenario</th><th>Check</th>"
                  "<th>Result</th><th class=\"num\">Measured</th><th class=\"num\">Bound</th>"
                  "<th class=\"num\">Points</th><th>Message</th></tr></thead>\n<tbody>\n"
@@ -236,12 +252,15 @@ def write_student_page(out_dir: Path | str, student: StudentResult, scenarios: S
                        show_hidden: bool = False) -> Path:
     """Write ``<out_dir>/<safe id>/index.html`` beside the PNGs the student report wrote for
     ``scenarios`` (embedded from there); returns its path."""
-    from wblab.grade.reports.student_report import student_dir
+    from wblab.grade.reports.student_report import pictured, student_dir
 
     folder = student_dir(out_dir, student.id)
     page = folder / INDEX
-    atomic_write_text(page, student_html(student, student_pictures(folder, scenarios),
-                                         show_hidden=show_hidden))
+    # Names over every scenario, as the student report gives them; embedded, only the pictures
+    # the student may see (a file left by an earlier staff copy is not one of them).
+    allowed = set(pictured(student, list(scenarios), show_hidden))
+    pictures = [(scen, data) for scen, data in student_pictures(folder, scenarios) if scen in allowed]
+    atomic_write_text(page, student_html(student, pictures, show_hidden=show_hidden))
     return page
 
 
@@ -312,8 +331,9 @@ def _groups_html(groups: Sequence[Sequence[str]]) -> str:
     return "<ul>\n" + "".join(f"<li>{', '.join(_h(i, 200) for i in g)}</li>\n" for g in groups) + "</ul>\n"
 
 
-def class_html(run: GradeRun, stats: dict[str, Any]) -> str:
-    """The text of the class ``index.html`` (staff only: every student, every check)."""
+def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = None) -> str:
+    """The text of the class ``index.html`` (staff only: every student, every check).
+    ``pages``: the ids whose own page exists (None: all); the others are not linked."""
     students = sorted(run.students, key=lambda s: (str(s.id), s.submission_hash))
     keys = _check_keys(run, stats)
     isolations = sorted({s.isolation for s in students if s.isolation})
@@ -333,7 +353,9 @@ def class_html(run: GradeRun, stats: dict[str, Any]) -> str:
     rows = []
     for s in students:
         by_key = {(c.scenario, c.name): c for c in s.checks}
-        cells = [f"<td data-sort=\"{_h(s.id, 200)}\"><a href=\"{student_href(s.id)}\">{_h(s.id, 200)}</a></td>",
+        name = (f"<a href=\"{student_href(s.id)}\">{_h(s.id, 200)}</a>" if pages is None or s.id in pages
+                else f"{_h(s.id, 200)} (no page: its report was not written)")
+        cells = [f"<td data-sort=\"{_h(s.id, 200)}\">{name}</td>",
                  f"<td class=\"num\" data-sort=\"{fmt_number(s.score) or 0}\">{_points(s.score)} / {_points(s.max_score)}</td>",
                  f"<td>{_h(s.verdict, 40)}</td>"]
         for key in keys:
@@ -383,9 +405,8 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
         parts.append(f"<tr><td>{_h(r['scenario'], 300)}</td><td>{_h(r['name'], 300)}</td>"
                      f"<td class=\"num\">{r['passed']}</td><td class=\"num\">{r['failed']}</td>"
                      f"<td class=\"num\">{r['not_scored']}</td><td class=\"num\">{rate}</td></tr>\n")
-    parts.append("</tbody>\n</table>\n<p class=\"note\">Not scored: the code did not run that far "
-                 "(a syntax error, a timeout, an exception earlier in the scenario), counted apart "
-                 "from failures.</p>\n<h2>Most failed</h2>\n")
+    parts.append(f"</tbody>\n</table>\n<p class=\"note\">{html.escape(NOT_SCORED_NOTE)}</p>\n"
+                 "<h2>Most failed</h2>\n")
     mf = stats["most_failed"]
     parts.append("<ol>\n" + "".join(f"<li>{_h(r['scenario'], 300)} / {_h(r['name'], 300)}: failed by "
                                     f"{r['failed']} of {r['total']}</li>\n" for r in mf) + "</ol>\n"
@@ -424,9 +445,13 @@ def write_class_report(out_dir: Path | str, run: GradeRun, stats: dict[str, Any]
     staff; returns the index's path."""
     from wblab.grade.reports.class_stats import statistics_markdown
 
+    from wblab.grade.reports.student_report import student_dir
+
     out = Path(out_dir)
     index = _class_file(out, INDEX)
-    atomic_write_text(index, class_html(run, stats))
+    # A student whose report failed (the grader's fault) has no page: no dead link to it.
+    pages = {s.id for s in run.students if (student_dir(out, s.id) / INDEX).is_file()}
+    atomic_write_text(index, class_html(run, stats, pages))
     atomic_write_text(_class_file(out, "summary.md"),
                       statistics_markdown(stats, rubric_name=run.rubric_name))
     return index

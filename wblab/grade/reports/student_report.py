@@ -14,7 +14,8 @@ summary of the checks, for the student or the TA who reads their grade.
   bound with their units, points), each check's message, and the pictures. A check skipped by
   ``requires`` or by a scenario that stopped reads "not scored", not failed. Checks whose
   visibility is ``hidden`` are listed as hidden, without their result, measured value or bound,
-  and are not drawn (``show_hidden=True`` for a staff copy).
+  and are not drawn; a scenario whose every check is hidden gets no picture (``show_hidden=True``
+  for a staff copy).
 
 Student ids (folder names) and scenario names become file names through
 :func:`~wblab.grade.reports.sanitize.safe_filename`, so nothing is written outside ``out_dir``.
@@ -34,9 +35,9 @@ from wblab.trajectory import Trajectory
 
 MAX_CELL = 300
 
-__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "png_names",
-           "scenario_figure", "scenario_order", "scenario_png", "student_dir", "summary_markdown",
-           "write_student_report"]
+__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "pictured", "png_names",
+           "points_text", "scenario_figure", "scenario_order", "scenario_png", "student_dir",
+           "summary_markdown", "write_student_report"]
 
 
 def student_dir(out_dir: Path | str, student_id: str) -> Path:
@@ -53,6 +54,21 @@ def scenario_order(student: StudentResult, trajectories: dict[str, Trajectory]) 
     appearance in the checks), then any others by name."""
     order = list(dict.fromkeys(c.scenario for c in student.checks if c.scenario in trajectories))
     return order + sorted(set(trajectories) - set(order))
+
+
+def pictured(student: StudentResult, scenarios: list[str], show_hidden: bool = False) -> list[str]:
+    """The scenarios of ``scenarios`` (in order) whose picture the student may see: all of them
+    for a staff copy; else those with a check that is not hidden, or with no check at all. A
+    scenario whose every check is hidden is a hidden test: its flight would show the test itself
+    (the step, its size and when), which a student could tune for."""
+    if show_hidden:
+        return list(scenarios)
+    out = []
+    for scen in scenarios:
+        checks = [c for c in student.checks if c.scenario == scen]
+        if not checks or any(_visible(c, False) for c in checks):
+            out.append(scen)
+    return out
 
 
 def png_names(scenarios: list[str]) -> dict[str, str]:
@@ -79,10 +95,28 @@ def md(text: object, limit: int = MAX_CELL) -> str:
     return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
 
 
+def points_text(value: object) -> str:
+    """Points and scores for reading: to 0.01 (``41.06``, ``100``), "—" when not a number; the
+    same on summary.md and index.html (the records keep every digit)."""
+    v = finite_or_none(value)
+    return "—" if v is None else fmt_number(round(v, 2))
+
+
+def _relative(metric: str) -> str:
+    """" (relative error)" for the metrics of labs 1–4, which measure the largest relative error
+    of what the student's function or answer gave (" (relative drift)" for energy), else "": a
+    bare "2" beside a wrong F_e reads as the student's F_e."""
+    from wblab.grade.models.schema import MODEL_METRICS
+
+    if metric not in MODEL_METRICS:
+        return ""
+    return " (relative drift)" if metric == "energy" else " (relative error)"
+
+
 def measured_cell(c: CheckResult) -> str:
     """The Measured cell: the value with its unit, or "—" when nothing was measured."""
     v = finite_or_none(c.measured)
-    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4)
+    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
 
 
 def bound_cell(c: CheckResult) -> str:
@@ -95,7 +129,7 @@ def bound_cell(c: CheckResult) -> str:
     if v is None:
         return "—"
     op = {"max": "≤ ", "min": "≥ "}.get(METRICS.get(c.metric, ("max",))[0] or "", "")
-    return op + with_unit(v, metric_unit(c.metric), 4)
+    return op + with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
 
 
 def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
@@ -104,7 +138,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
     (result — passed, **failed** or not scored —, measured value and bound with their units,
     points), every visible check's message, and the pictures."""
     lines = [f"# wblab grade: {md(student.id, 200)}", "",
-             f"- **Score:** {fmt_number(student.score)} / {fmt_number(student.max_score)}",
+             f"- **Score:** {points_text(student.score)} / {points_text(student.max_score)}",
              f"- **Verdict:** {md(student.verdict, 40)}",
              f"- **Isolation:** {md(student.isolation or 'none (nothing ran)', 40)}",
              f"- **Message:** {md(student.message, 2000)}", ""]
@@ -118,9 +152,9 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
             result = "**failed**" if status == "FAILED" else status
             measured, bound = measured_cell(c), bound_cell(c)
             cells = [result, md(measured), md(bound),
-                     f"{fmt_number(c.score)} / {fmt_number(c.max_score)}"]
+                     f"{points_text(c.score)} / {points_text(c.max_score)}"]
         else:
-            cells = ["hidden", "hidden", "hidden", f"hidden / {fmt_number(c.max_score)}"]
+            cells = ["hidden", "hidden", "hidden", f"hidden / {points_text(c.max_score)}"]
         lines.append(f"| {md(c.scenario)} | {md(c.name)} | " + " | ".join(cells) + " |")
     visible = [c for c in student.checks if _visible(c, show_hidden)]
     if visible:
@@ -155,8 +189,14 @@ def write_student_report(out_dir: Path | str, student: StudentResult,
     """
     folder = student_dir(out_dir, student.id)
     scenarios = scenario_order(student, trajectories)
-    pictures = png_names(scenarios)
-    for scen in scenarios:
+    names = png_names(scenarios)  # over every scenario, so a name never depends on show_hidden
+    drawn = pictured(student, scenarios, show_hidden)
+    pictures = {scen: names[scen] for scen in drawn}
+    for scen in set(scenarios) - set(drawn):
+        # A staff copy written here before (--show-hidden) drew it: it must not stay beside
+        # the student's pages, where index.html would embed it.
+        (folder / names[scen]).unlink(missing_ok=True)
+    for scen in drawn:
         checks = [c for c in student.checks if c.scenario == scen and _visible(c, show_hidden)]
         title = f"{student.id}: {scen}"
         png = scenario_png(trajectories[scen], checks, title, verdict=student.verdict,
