@@ -402,7 +402,7 @@ def markdown_text(text: object, limit: int = 300) -> str:
 def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "", md=None) -> str:
     """The class ``summary.md`` at the top of ``--report-dir``: the statistics as markdown,
     with every student-chosen string (ids, check names) escaped by ``md``."""
-    from wblab.grade.reports.sanitize import fmt_number
+    from wblab.grade.reports.sanitize import points_text
 
     md = md or markdown_text
     sc = stats["scores"]
@@ -413,10 +413,10 @@ def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "", md=None
                                                  f"{', '.join(md(i, 200) for i in sc['excluded'])})"
                                                  if sc["excluded"] else "")]
     if sc["count"]:
-        lines += [f"- **Mean:** {fmt_number(sc['mean'])} / {fmt_number(sc['max_score'])}",
-                  f"- **Median:** {fmt_number(sc['median'])}",
-                  f"- **Standard deviation (population):** {fmt_number(sc['stdev'])}",
-                  f"- **Min / max:** {fmt_number(sc['min'])} / {fmt_number(sc['max'])}"]
+        lines += [f"- **Mean:** {points_text(sc['mean'])} / {points_text(sc['max_score'])}",
+                  f"- **Median:** {points_text(sc['median'])}",
+                  f"- **Standard deviation (population):** {points_text(sc['stdev'])}",
+                  f"- **Min / max:** {points_text(sc['min'])} / {points_text(sc['max'])}"]
     lines += ["", "## Checks", "", "| Scenario | Check | Passed | Failed | Not scored | Pass rate |",
               "|---|---|---|---|---|---|"]
     for r in stats["checks"]:

@@ -39,7 +39,8 @@ from urllib.parse import quote
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.reports.student_report import bound_cell, measured_cell, points_text
+from wblab.grade.reports.sanitize import points_text
+from wblab.grade.reports.student_report import bound_cell, measured_cell
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
 INDEX = "index.html"
@@ -157,12 +158,6 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
     return status, {"passed": "passed", "failed": "failed", "not_scored": "not scored"}[status]
 
 
-def _points(value: object) -> str:
-    """Points and score statistics for reading: to 0.01 (``41.06``, ``100``), as summary.md
-    gives them. The records, ``data-sort`` and the JSON keep every digit."""
-    return points_text(value)
-
-
 # The student's page -----------------------------------------------------------------------------
 
 def scenario_order(student: StudentResult, trajectories: dict) -> list[str]:
@@ -209,8 +204,8 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
         parts.append("<p class=\"note\"><strong>Staff copy:</strong> hidden checks and the "
                      "program's output are shown; do not hand this page to the student.</p>\n")
     parts.append("<ul>\n"
-                 f"<li><strong>Score:</strong> <span id=\"score\">{_points(student.score)}</span> / "
-                 f"{_points(student.max_score)}</li>\n"
+                 f"<li><strong>Score:</strong> <span id=\"score\">{points_text(student.score)}</span> / "
+                 f"{points_text(student.max_score)}</li>\n"
                  f"<li><strong>Verdict:</strong> {_h(student.verdict, 40)}</li>\n"
                  f"<li><strong>Isolation:</strong> {_h(student.isolation or 'none (nothing ran)', 40)}</li>\n"
                  f"<li><strong>Message:</strong> {_h(student.message, 4000)}</li>\n</ul>\n")
@@ -224,12 +219,12 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
                         f"<td class=\"{cls}\">{text}</td>"
                         f"<td class=\"num\">{_h(measured_cell(c))}</td>"
                         f"<td class=\"num\">{_h(bound_cell(c))}</td>"
-                        f"<td class=\"num\">{_points(c.score)} / {_points(c.max_score)}</td>"
+                        f"<td class=\"num\">{points_text(c.score)} / {points_text(c.max_score)}</td>"
                         f"<td class=\"msg\">{_h(c.message, 1000)}</td></tr>")
         else:
             rows.append(f"<tr class=\"hidden\"><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         "<td>hidden</td><td class=\"num\">hidden</td><td class=\"num\">hidden</td>"
-                        f"<td class=\"num\">hidden / {_points(c.max_score)}</td><td class=\"msg\">hidden</td></tr>")
+                        f"<td class=\"num\">hidden / {points_text(c.max_score)}</td><td class=\"msg\">hidden</td></tr>")
     parts.append("<h2>Checks</h2>\n<table id=\"checks\">\n<thead><tr><th>Scenario</th><th>Check</th>"
                  "<th>Result</th><th class=\"num\">Measured</th><th class=\"num\">Bound</th>"
                  "<th class=\"num\">Points</th><th>Message</th></tr></thead>\n<tbody>\n"
@@ -356,7 +351,7 @@ def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = No
         name = (f"<a href=\"{student_href(s.id)}\">{_h(s.id, 200)}</a>" if pages is None or s.id in pages
                 else f"{_h(s.id, 200)} (no page: its report was not written)")
         cells = [f"<td data-sort=\"{_h(s.id, 200)}\">{name}</td>",
-                 f"<td class=\"num\" data-sort=\"{fmt_number(s.score) or 0}\">{_points(s.score)} / {_points(s.max_score)}</td>",
+                 f"<td class=\"num\" data-sort=\"{fmt_number(s.score) or 0}\">{points_text(s.score)} / {points_text(s.max_score)}</td>",
                  f"<td>{_h(s.verdict, 40)}</td>"]
         for key in keys:
             c = by_key.get(key)
@@ -365,7 +360,7 @@ def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = No
                 continue
             cls, text = _result_cell(c)
             cells.append(f"<td class=\"num {cls}\" data-sort=\"{fmt_number(c.score) or 0}\" "
-                         f"title=\"{_h(c.message, 500)}\">{text} ({_points(c.score)})</td>")
+                         f"title=\"{_h(c.message, 500)}\">{text} ({points_text(c.score)})</td>")
         rows.append(f"<tr data-id=\"{_h(s.id, 200)}\">" + "".join(cells) + "</tr>")
     parts.append("<h2>Students</h2>\n<p class=\"note\">Click a column's header to sort by it "
                  "(again to reverse).</p>\n<div class=\"wide\"><table id=\"class-table\" class=\"sortable\">\n"
@@ -387,10 +382,10 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
     parts = ["<h2>Scores</h2>\n<table id=\"score-stats\">\n"]
     rows = [("graded", str(sc["count"]))]
     if sc["count"]:
-        rows += [("mean", _points(sc["mean"])), ("median", _points(sc["median"])),
-                 ("standard deviation (population)", _points(sc["stdev"])),
-                 ("min", _points(sc["min"])), ("max", _points(sc["max"])),
-                 ("out of", _points(sc["max_score"]))]
+        rows += [("mean", points_text(sc["mean"])), ("median", points_text(sc["median"])),
+                 ("standard deviation (population)", points_text(sc["stdev"])),
+                 ("min", points_text(sc["min"])), ("max", points_text(sc["max"])),
+                 ("out of", points_text(sc["max_score"]))]
     parts += [f"<tr><th>{k}</th><td class=\"num\">{v}</td></tr>\n" for k, v in rows]
     parts.append("</table>\n")
     if sc["excluded"]:

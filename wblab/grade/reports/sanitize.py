@@ -106,3 +106,11 @@ def safe_filename(name: str, limit: int = NAME_LIMIT) -> str:
         return kept
     digest = hashlib.sha256(original.encode("utf-8", "surrogatepass")).hexdigest()[:12]
     return f"{kept[: max(1, limit - 13)] or '_'}-{digest}"
+
+
+def points_text(value: object) -> str:
+    """Points and scores for reading: to 0.01 (``41.06``, ``100``), "—" when not a number; the
+    same on every page a person reads (summary.md, index.html, the class statistics); the records
+    keep every digit."""
+    v = finite_or_none(value)
+    return "—" if v is None else fmt_number(round(v, 2))

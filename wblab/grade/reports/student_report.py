@@ -29,7 +29,7 @@ from pathlib import Path
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
 from wblab.grade.reports.report_plots import (check_status, metric_unit, scenario_figure, scenario_png,
                                              with_unit)
-from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number, safe_filename
+from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number, points_text, safe_filename
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
@@ -93,13 +93,6 @@ def md(text: object, limit: int = MAX_CELL) -> str:
     """Text safe inside a markdown table cell or heading: one line, markdown and HTML
     metacharacters backslash-escaped (CommonMark allows it for any ASCII punctuation)."""
     return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
-
-
-def points_text(value: object) -> str:
-    """Points and scores for reading: to 0.01 (``41.06``, ``100``), "—" when not a number; the
-    same on summary.md and index.html (the records keep every digit)."""
-    v = finite_or_none(value)
-    return "—" if v is None else fmt_number(round(v, 2))
 
 
 def _relative(metric: str) -> str:
