@@ -70,8 +70,11 @@ def _class(tmp_path: Path) -> Path:
     return cls
 
 
-def _outcomes(run_) -> dict[str, tuple[float, str, tuple]]:
-    return {s.id: (s.score, s.verdict, tuple((c.name, c.score, c.passed) for c in s.checks))
+def _outcomes(run_) -> dict[str, tuple[float, str, str, tuple]]:
+    # The words too: a student regraded on a busy machine must read what they read before (a
+    # timeout names its budget, never how far past it the watchdog happened to look).
+    return {s.id: (s.score, s.verdict, s.message,
+                   tuple((c.name, c.score, c.passed, c.message) for c in s.checks))
             for s in run_.students}
 
 

@@ -426,11 +426,10 @@ def test_an_endless_loop_spends_the_batchs_cpu_budget(tmp_path, mode):
         assert not s.machine_busy
     v = err.value.verdict
     assert v.kind == "timeout"
-    assert v.message.startswith("f() used ") and v.message.endswith(
-        "s of CPU time on a batch of 8 calls (8 states of 'general states'), more than the 0.05 s per call "
-        "the rubric allows (0.4 s) (an endless loop, or far too much work per call?)")
-    used = float(v.message.split()[2])
-    assert used >= 0.4  # (printed to two decimals)
+    assert v.message == (
+        "f() used more CPU time on a batch of 8 calls (8 states of 'general states') than the 0.05 s "
+        "per call the rubric allows (0.4 s) (an endless loop, or far too much work per call?)")
+    assert s.cpu_used >= 0.4
     ended_cleanly(s)
 
 

@@ -110,7 +110,9 @@ class FunctionSession(SandboxedProcess):
         doing, n, _ = self._batch
         used, per = cpu - self._cpu_batch0, self.limits.cpu_per_call
         if used > per * n:
-            return (f"{doing} used {used:.2f} s of CPU time on {self._batch_text()}, more than the "
+            # The budget, not the amount used: how far past it the watchdog looked is the machine's
+            # timing, and a regrade must print the same words.
+            return (f"{doing} used more CPU time on {self._batch_text()} than the "
                     f"{per:g} s per call the rubric allows ({per * n:g} s) "
                     "(an endless loop, or far too much work per call?)")
         return None

@@ -211,12 +211,12 @@ class SandboxedProcess:
         self._next_sample = time.monotonic() + 0.1
         cpu = meter.cpu_seconds() - self._cpu_hello
         if cpu > lim.cpu_total:
-            raise self._timeout(f"used {cpu:.2f} s of CPU time, more than the {lim.cpu_total:g} s "
-                                "it may use in all")
+            # Budgets, not amounts: the amount past a budget is the watchdog's timing, and a
+            # regrade on another machine must print the same words.
+            raise self._timeout(f"used more than the {lim.cpu_total:g} s of CPU time it may use in all")
         if self._phase == "start" and cpu > lim.cpu_start:
-            raise self._timeout(f"used {cpu:.2f} s of CPU time while loading, more than the "
-                                f"{lim.cpu_start:g} s it may use {self._wording.loading} "
-                                "(an endless loop at import?)")
+            raise self._timeout(f"used more than the {lim.cpu_start:g} s of CPU time it may use "
+                                f"{self._wording.loading} (an endless loop at import?)")
         if self._phase == "step":
             overrun = self._run_overrun(cpu)
             if overrun:

@@ -94,9 +94,11 @@ class SandboxSession(SandboxedProcess):
     def _run_overrun(self, cpu: float) -> str | None:
         lim = self.limits
         if cpu - self._cpu_ready > self._step_budget:
-            return (f"update() used {cpu - self._cpu_ready:.2f} s of CPU time, more than the "
-                    f"{self._step_budget:g} s all loop periods may use ({lim.cpu_per_scenario:g} s per "
-                    f"scenario, {self.n} flown together) (an endless loop, or far too much work per period?)")
+            # The budget, not the amount used (how far past it the watchdog looked is timing):
+            # the same submission gets the same words on any machine.
+            return (f"update() used more than the {self._step_budget:g} s of CPU time all loop periods "
+                    f"may use ({lim.cpu_per_scenario:g} s per scenario, {self.n} flown together) "
+                    "(an endless loop, or far too much work per period?)")
         return None
 
     def _idle_place(self) -> str:
