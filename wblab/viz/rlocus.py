@@ -92,10 +92,10 @@ def root_locus_figure(pid):
         else:
             ax.plot(integ.poles.real, integ.poles.imag, "X", color=UNSTABLE_COLOR, ms=13,
                     mec="k", label=f"chosen k_I = {integ.ki:.4g}: UNSTABLE")
-            limit = f" > {crossing[0]:.4g}, the jω crossing" if crossing else ""
+            limit = f" > {crossing[0]:.4g} (the jω crossing)" if crossing else ""
             # the design model's verdict, as the locus is (the flown controller's dirty
             # derivative, and for yaw the roll loop's lag, move the limit)
-            ax.text(0.03, 0.97, f"UNSTABLE: k_I = {integ.ki:.4g}{limit}\n"
+            ax.text(0.03, 0.97, f"UNSTABLE: k_I = {integ.ki:.4g}{limit}:\n"
                                 f"a pole of {eq}'s closed loop\nis in the right half-plane",
                     transform=ax.transAxes, va="top", fontsize=10, color=UNSTABLE_COLOR,
                     fontweight="bold", bbox=dict(fc="white", ec=UNSTABLE_COLOR))
