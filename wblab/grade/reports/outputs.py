@@ -14,6 +14,18 @@ from wblab.errors import WblabError
 STDOUT = "-"
 
 
+def _check_writable_under(option: str, folder: Path) -> None:
+    """One line naming ``option`` when ``folder``, or its nearest ancestor that exists, is a file
+    or not writable. Missing folders are created when the report is written, so the nearest one
+    that exists decides."""
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir():
+        raise WblabError(f"{option}: {folder} is a file, not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise WblabError(f"{option}: the folder {folder} is not writable")
+
+
 def check_outs(formats: list[str], outs: list[Path]) -> None:
     """One line naming the first ``--out`` that cannot be written: a folder, a parent that is a
     file or not writable, the same file twice, or ``-`` more than once."""
@@ -32,13 +44,7 @@ def check_outs(formats: list[str], outs: list[Path]) -> None:
         seen[key] = fmt
         if p.is_dir():
             raise WblabError(f"--out {text}: a folder; expected a file name for the {fmt} report")
-        parent = Path(os.path.abspath(text)).parent
-        while not parent.exists():  # missing folders are created when the report is written
-            parent = parent.parent
-        if not parent.is_dir():
-            raise WblabError(f"--out {text}: {parent} is a file, not a folder")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise WblabError(f"--out {text}: the folder {parent} is not writable")
+        _check_writable_under(f"--out {text}", Path(os.path.abspath(text)).parent)
 
 
 def check_report_dir(folder: Path) -> None:
@@ -48,13 +54,7 @@ def check_report_dir(folder: Path) -> None:
     text = str(folder)
     if folder.exists() and not folder.is_dir():
         raise WblabError(f"--report-dir {text}: not a folder")
-    parent = Path(os.path.abspath(text))
-    while not parent.exists():  # missing folders are created when the reports are written
-        parent = parent.parent
-    if not parent.is_dir():
-        raise WblabError(f"--report-dir {text}: {parent} is a file, not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise WblabError(f"--report-dir {text}: the folder {parent} is not writable")
+    _check_writable_under(f"--report-dir {text}", Path(os.path.abspath(text)))
 
 
 def write_out(fmt: str, run, out: Path | str, **options: Any) -> None:
