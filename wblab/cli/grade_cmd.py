@@ -167,8 +167,8 @@ def grade(
 
         per_student = None
         if report_dir is not None:
-            from wblab.grade.reports.html_report import scenario_order, write_student_page
-            from wblab.grade.reports.student_report import write_student_report
+            from wblab.grade.reports.html_report import write_student_page
+            from wblab.grade.reports.student_report import scenario_order, write_student_report
 
             def per_student(result, trajs):  # as each is known; a failure is that student's
                 write_student_report(report_dir, result, trajs, show_hidden=show_hidden)

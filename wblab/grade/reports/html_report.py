@@ -40,7 +40,7 @@ from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
 from wblab.grade.reports.sanitize import points_text
-from wblab.grade.reports.student_report import bound_cell, measured_cell
+from wblab.grade.reports.student_report import bound_cell, is_visible, measured_cell
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 
 INDEX = "index.html"
@@ -148,10 +148,6 @@ def _page(title: str, body: str, *, script: str = "") -> str:
             + (f"<script>{script}</script>\n" if script else "") + "</body>\n</html>\n")
 
 
-def _visible(c: CheckResult, show_hidden: bool) -> bool:
-    return show_hidden or c.visibility != "hidden"
-
-
 def _result_cell(c: CheckResult) -> tuple[str, str]:
     """(css class, text) of a check's result: passed, failed, or not scored."""
     status = check_status(c)
@@ -159,20 +155,6 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
 
 
 # The student's page -----------------------------------------------------------------------------
-
-def scenario_order(student: StudentResult, trajectories: dict) -> list[str]:
-    """The scenarios of the student's pictures, in the order the student report draws them
-    (its public ``scenario_order`` once it has one, else the private name it has now)."""
-    from wblab.grade.reports import student_report as sr
-
-    order = getattr(sr, "scenario_order", None) or getattr(sr, "_scenario_order", None)
-    if order is not None:
-        return list(order(student, trajectories))
-    # Neither name (the module changed again): its documented rule, rubric order then by name.
-    # A picture named otherwise is simply not found and not embedded, never a wrong one.
-    first = list(dict.fromkeys(c.scenario for c in student.checks if c.scenario in trajectories))
-    return first + sorted(set(trajectories) - set(first))
-
 
 def student_pictures(folder: Path, scenarios: Sequence[str]) -> list[tuple[str, bytes]]:
     """(scenario, PNG bytes) for each scenario whose picture is in ``folder``, in order. A
@@ -213,7 +195,7 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
         parts.append("<p><strong>The grader failed on this submission (not the student's fault).</strong></p>\n")
     rows = []
     for c in student.checks:
-        if _visible(c, show_hidden):
+        if is_visible(c, show_hidden):
             cls, text = _result_cell(c)
             rows.append(f"<tr><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         f"<td class=\"{cls}\">{text}</td>"

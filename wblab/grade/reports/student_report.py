@@ -35,9 +35,9 @@ from wblab.trajectory import Trajectory
 
 MAX_CELL = 300
 
-__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "pictured", "png_names",
-           "points_text", "scenario_figure", "scenario_order", "scenario_png", "student_dir",
-           "summary_markdown", "write_student_report"]
+__all__ = ["MAX_CELL", "bound_cell", "is_visible", "measured_cell", "md", "metric_unit", "pictured",
+           "png_names", "points_text", "scenario_figure", "scenario_order", "scenario_png",
+           "student_dir", "summary_markdown", "write_student_report"]
 
 
 def student_dir(out_dir: Path | str, student_id: str) -> Path:
@@ -45,7 +45,9 @@ def student_dir(out_dir: Path | str, student_id: str) -> Path:
     return Path(out_dir) / safe_filename(student_id)
 
 
-def _visible(c: CheckResult, show_hidden: bool) -> bool:
+def is_visible(c: CheckResult, show_hidden: bool = False) -> bool:
+    """Whether a check's result may be shown: always on a staff copy (``show_hidden``), else
+    unless its visibility is ``hidden`` (summary.md, the pictures and index.html alike)."""
     return show_hidden or c.visibility != "hidden"
 
 
@@ -66,7 +68,7 @@ def pictured(student: StudentResult, scenarios: list[str], show_hidden: bool = F
     out = []
     for scen in scenarios:
         checks = [c for c in student.checks if c.scenario == scen]
-        if not checks or any(_visible(c, False) for c in checks):
+        if not checks or any(is_visible(c, False) for c in checks):
             out.append(scen)
     return out
 
@@ -140,7 +142,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
     lines += ["| Scenario | Check | Result | Measured | Bound | Points |",
               "|---|---|---|---|---|---|"]
     for c in student.checks:
-        if _visible(c, show_hidden):
+        if is_visible(c, show_hidden):
             status = check_status(c)
             result = "**failed**" if status == "FAILED" else status
             measured, bound = measured_cell(c), bound_cell(c)
@@ -149,7 +151,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
         else:
             cells = ["hidden", "hidden", "hidden", f"hidden / {points_text(c.max_score)}"]
         lines.append(f"| {md(c.scenario)} | {md(c.name)} | " + " | ".join(cells) + " |")
-    visible = [c for c in student.checks if _visible(c, show_hidden)]
+    visible = [c for c in student.checks if is_visible(c, show_hidden)]
     if visible:
         lines += ["", "## Messages", ""]
         lines += [f"- {md(c.scenario)} / {md(c.name)}: {md(c.message, 1000)}" for c in visible]
@@ -190,7 +192,7 @@ def write_student_report(out_dir: Path | str, student: StudentResult,
         # the student's pages, where index.html would embed it.
         (folder / names[scen]).unlink(missing_ok=True)
     for scen in drawn:
-        checks = [c for c in student.checks if c.scenario == scen and _visible(c, show_hidden)]
+        checks = [c for c in student.checks if c.scenario == scen and is_visible(c, show_hidden)]
         title = f"{student.id}: {scen}"
         png = scenario_png(trajectories[scen], checks, title, verdict=student.verdict,
                            message=student.message)
