@@ -28,7 +28,6 @@ from __future__ import annotations
 import ast
 import dataclasses
 import hashlib
-import re
 import statistics
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -388,23 +387,12 @@ def new_shape_groups(stats: dict[str, Any]) -> list[list[str]]:
     return [g for g in stats["same_shape"] if list(g) not in identical]
 
 
-_MD_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!$])")
-
-
-def markdown_text(text: object, limit: int = 300) -> str:
-    """Text safe in a markdown table cell or list item: one line, clipped, and markdown and HTML
-    metacharacters backslash-escaped (as summary.md's cells are)."""
-    from wblab.grade.reports.sanitize import clean_text
-
-    return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
-
-
-def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "", md=None) -> str:
+def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "") -> str:
     """The class ``summary.md`` at the top of ``--report-dir``: the statistics as markdown,
-    with every student-chosen string (ids, check names) escaped by ``md``."""
-    from wblab.grade.reports.sanitize import points_text
+    with every student-chosen string (ids, check names) escaped as the student's summary.md
+    escapes it."""
+    from wblab.grade.reports.sanitize import markdown_text as md, points_text
 
-    md = md or markdown_text
     sc = stats["scores"]
     lines = [f"# wblab grade: the class{': ' + md(rubric_name, 200) if rubric_name else ''}", "",
              "For staff: class statistics (never on a student's page).", "",

@@ -38,8 +38,7 @@ from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
-from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.reports.sanitize import points_text
+from wblab.grade.reports.sanitize import clean_text, fmt_number, points_text
 from wblab.grade.reports.student_report import bound_cell, is_visible, measured_cell
 from wblab.grade.results import CheckResult, GradeRun, StudentResult
 

@@ -114,3 +114,14 @@ def points_text(value: object) -> str:
     keep every digit."""
     v = finite_or_none(value)
     return "—" if v is None else fmt_number(round(v, 2))
+
+
+_MD_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!$])")
+MARKDOWN_CELL = 300  # characters of a markdown cell unless told otherwise
+
+
+def markdown_text(text: object, limit: int = MARKDOWN_CELL) -> str:
+    """Text safe inside a markdown table cell, list item or heading: one line, clipped, markdown
+    and HTML metacharacters backslash-escaped (CommonMark allows it for any ASCII punctuation);
+    both summary.md files use it."""
+    return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))

@@ -23,17 +23,17 @@ Student ids (folder names) and scenario names become file names through
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
 from wblab.grade.reports.report_plots import (check_status, metric_unit, scenario_figure, scenario_png,
                                              with_unit)
-from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number, points_text, safe_filename
+from wblab.grade.reports.sanitize import (MARKDOWN_CELL, finite_or_none, markdown_text, points_text,
+                                         safe_filename)
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
-MAX_CELL = 300
+MAX_CELL = MARKDOWN_CELL
 
 __all__ = ["MAX_CELL", "bound_cell", "is_visible", "measured_cell", "md", "metric_unit", "pictured",
            "png_names", "points_text", "scenario_figure", "scenario_order", "scenario_png",
@@ -88,13 +88,7 @@ def png_names(scenarios: list[str]) -> dict[str, str]:
 
 # Summary ----------------------------------------------------------------------------------------
 
-_MD_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!$])")
-
-
-def md(text: object, limit: int = MAX_CELL) -> str:
-    """Text safe inside a markdown table cell or heading: one line, markdown and HTML
-    metacharacters backslash-escaped (CommonMark allows it for any ASCII punctuation)."""
-    return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
+md = markdown_text  # the name the summary's many cells read best with
 
 
 def _relative(metric: str) -> str:
