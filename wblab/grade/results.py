@@ -26,6 +26,14 @@ def is_not_scored(check: "CheckResult") -> bool:
     prerequisite earned nothing): every report says "not scored" for it, never failed."""
     return not check.passed and str(check.message).startswith(NOT_SCORED)
 
+
+def check_status(check: "CheckResult") -> str:
+    """"passed", "failed" or "not_scored" (:func:`is_not_scored`): the one three-way rule every
+    report spells in its own words (the class statistics count by these keys)."""
+    if check.passed:
+        return "passed"
+    return "not_scored" if is_not_scored(check) else "failed"
+
 # Verdict kinds: "ok" when the code ran to the end of every scenario; else the kind of failure.
 STUDENT_VERDICTS = ("ok", "syntax_error", "import_error", "exception", "timeout", "memory",
                     "bad_output", "killed", "diverged", "no_submission", "infrastructure")

@@ -33,7 +33,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from wblab.grade.results import CheckResult, GradeRun, StudentResult, is_not_scored
+from wblab.grade.results import GradeRun, StudentResult, check_status
 
 MOST_FAILED = 5      # how many checks "most failed" lists
 # What "not scored" means, under the checks' table of both class pages (html_report uses it).
@@ -59,14 +59,6 @@ def score_statistics(students: Sequence[StudentResult]) -> dict[str, Any]:
         return {**out, "mean": None, "median": None, "stdev": None, "min": None, "max": None}
     return {**out, "mean": statistics.fmean(values), "median": statistics.median(values),
             "stdev": statistics.pstdev(values), "min": min(values), "max": max(values)}
-
-
-def check_status(c: CheckResult) -> str:
-    """"passed", "failed", or "not_scored" (:func:`wblab.grade.results.is_not_scored`): the keys
-    of the statistics' counts."""
-    if c.passed:
-        return "passed"
-    return "not_scored" if is_not_scored(c) else "failed"
 
 
 def check_rates(students: Sequence[StudentResult]) -> list[dict[str, Any]]:

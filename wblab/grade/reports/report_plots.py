@@ -41,7 +41,7 @@ import textwrap
 import numpy as np
 
 from wblab.grade.reports.sanitize import clean_text, finite_or_none
-from wblab.grade.results import CheckResult, is_not_scored
+from wblab.grade.results import CheckResult, check_status
 from wblab.metrics import RISE_LIMITS
 from wblab.trajectory import Trajectory
 
@@ -61,19 +61,21 @@ _STOP_WORDS = {"exception": "exception", "timeout": "timeout", "memory": "memory
                "bad_output": "bad output", "killed": "killed", "diverged": "diverged"}
 
 
-def check_status(c: CheckResult) -> str:
-    """"passed", "FAILED" or "not scored" (skipped by ``requires`` or a scenario that stopped)."""
-    if is_not_scored(c):
-        return "not scored"
-    return "passed" if c.passed else "FAILED"
+_STATUS_LABEL = {"passed": "passed", "failed": "FAILED", "not_scored": "not scored"}
+
+
+def status_label(c: CheckResult) -> str:
+    """"passed", "FAILED" or "not scored": :func:`wblab.grade.results.check_status` as the
+    pictures and summary.md write it (the keys of :data:`STATUS_COLOR`)."""
+    return _STATUS_LABEL[check_status(c)]
 
 
 def result_text(c: CheckResult) -> str:
-    """The result written at a check's point: :func:`check_status`, and for a check that failed
+    """The result written at a check's point: :func:`status_label`, and for a check that failed
     with points, how many and why: its own bound held and ``requires`` scaled its credit (the
     grader records it as not passed, so "23.9° ≤ 40°: FAILED" alone reads as a contradiction),
     or it missed and earned partial credit."""
-    status = check_status(c)
+    status = status_label(c)
     score, top = finite_or_none(c.score), finite_or_none(c.max_score)
     if status != "FAILED" or not score or score <= 0 or top is None:
         return status
@@ -546,7 +548,7 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
         # A little room on the left: marks at t = 0 (an `at = 0` force check) stay whole.
         ax.set_xlim(t_span[0] - 0.015 * (t_span[1] - t_span[0]), t_span[1])
     for c in checks:
-        status = check_status(c)
+        status = status_label(c)
         color = STATUS_COLOR[status]
         head = _mpl(f"{c.name}{_edge_of(c, ctx)}: {status}", 90)
         pa = pas[_panel_of(c, panels)]

@@ -26,7 +26,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
-from wblab.grade.reports.report_plots import (check_status, metric_unit, scenario_figure, scenario_png,
+from wblab.grade.reports.report_plots import (metric_unit, scenario_figure, scenario_png, status_label,
                                              with_unit)
 from wblab.grade.reports.sanitize import (MARKDOWN_CELL, finite_or_none, markdown_text, points_text,
                                          safe_filename)
@@ -137,7 +137,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
               "|---|---|---|---|---|---|"]
     for c in student.checks:
         if is_visible(c, show_hidden):
-            status = check_status(c)
+            status = status_label(c)
             result = "**failed**" if status == "FAILED" else status
             measured, bound = measured_cell(c), bound_cell(c)
             cells = [result, md(measured), md(bound),
