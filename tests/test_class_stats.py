@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 from wblab.grade.discovery import discover_class
 from wblab.grade.reports.class_stats import (check_rates, class_statistics, identical_groups,
-                                             mathscript_shape, most_failed, python_shape,
-                                             score_statistics, shape_groups, statistics_markdown)
+                                             most_failed, score_statistics, statistics_markdown)
+from wblab.grade.reports.code_shape import mathscript_shape, python_shape, shape_groups
 from wblab.grade.reports.gradescope import gradescope_results
 from wblab.grade.reports.json_report import dumps, run_dict
 from wblab.grade.results import NOT_SCORED, CheckResult, GradeRun, StudentResult
