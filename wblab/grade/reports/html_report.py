@@ -37,9 +37,10 @@ from typing import Any, Sequence
 from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
+from wblab.grade.reports.check_text import bound_cell, measured_cell
 from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, new_shape_groups
 from wblab.grade.reports.sanitize import clean_text, fmt_number, points_text
-from wblab.grade.reports.student_report import bound_cell, is_visible, measured_cell
+from wblab.grade.reports.student_report import is_visible
 from wblab.grade.results import CheckResult, GradeRun, StudentResult, check_status
 
 INDEX = "index.html"

@@ -25,7 +25,7 @@ What each metric draws (the numbers come from the grader's own code, :mod:`wblab
 Bands are shaded (alpha 0.3) with an edge. A check skipped by ``requires`` or by a stopped
 scenario (its message starts with :data:`~wblab.grade.results.NOT_SCORED`) is drawn grey and
 labelled "not scored", never "FAILED"; one that failed with points says how many and why
-(:func:`result_text`). A flight that stopped early (an exception, a timeout, …)
+(:func:`~wblab.grade.reports.check_text.result_text`). A flight that stopped early (an exception, a timeout, …)
 gets a vertical line at the time it stopped, with why; a scenario in which nothing flew (a
 syntax error) gets a text card with the verdict and message instead of an empty axis. Every
 font is at least 9 pt at the saved 100 dpi, and the legends sit to the right of the axes, off
@@ -40,8 +40,9 @@ import textwrap
 
 import numpy as np
 
+from wblab.grade.reports.check_text import comparison_text, result_text, short_number, status_label
 from wblab.grade.reports.sanitize import clean_text, finite_or_none
-from wblab.grade.results import CheckResult, check_status
+from wblab.grade.results import CheckResult
 from wblab.metrics import RISE_LIMITS
 from wblab.trajectory import Trajectory
 
@@ -59,38 +60,6 @@ STATUS_COLOR = {"passed": "tab:green", "FAILED": "tab:red", "not scored": "0.45"
 DISPLAY_LIMIT = 1e9
 _STOP_WORDS = {"exception": "exception", "timeout": "timeout", "memory": "memory limit",
                "bad_output": "bad output", "killed": "killed", "diverged": "diverged"}
-
-
-_STATUS_LABEL = {"passed": "passed", "failed": "FAILED", "not_scored": "not scored"}
-
-
-def status_label(c: CheckResult) -> str:
-    """"passed", "FAILED" or "not scored": :func:`wblab.grade.results.check_status` as the
-    pictures and summary.md write it (the keys of :data:`STATUS_COLOR`)."""
-    return _STATUS_LABEL[check_status(c)]
-
-
-def result_text(c: CheckResult) -> str:
-    """The result written at a check's point: :func:`status_label`, and for a check that failed
-    with points, how many and why: its own bound held and ``requires`` scaled its credit (the
-    grader records it as not passed, so "23.9° ≤ 40°: FAILED" alone reads as a contradiction),
-    or it missed and earned partial credit."""
-    status = status_label(c)
-    score, top = finite_or_none(c.score), finite_or_none(c.max_score)
-    if status != "FAILED" or not score or score <= 0 or top is None:
-        return status
-    from wblab.grade.checks import linear_credit
-    from wblab.grade.rubric import METRICS
-
-    bound, measured = finite_or_none(c.bound), finite_or_none(c.measured)
-    comparison = METRICS.get(c.metric, (None,))[0]
-    # A pass/fail metric (PWM limits, finite) has no partial credit of its own: its points can
-    # only have been scaled.
-    held = comparison is None or (bound is not None and measured is not None
-                                  and linear_credit(comparison, bound, None, measured)[0])
-    why = ("its own bound held; scaled by the credit of a check it requires" if held
-           else "partial credit")
-    return f"FAILED, {_g(score)} of {_g(top)} points ({why})"
 
 
 def _mpl(text: object, limit: int = 80) -> str:
@@ -116,39 +85,6 @@ def _clipped_note(values) -> str:
 
 def _wrap(text: str, width: int = 46) -> str:
     return "\n".join(textwrap.wrap(text, width)) or text
-
-
-def _g(v: float) -> str:
-    """``v`` to 3 significant digits; −0.0 (0 divided by a downward step) as "0", not "-0"."""
-    return f"{v + 0.0:.3g}"
-
-
-def metric_unit(metric: str) -> str:
-    """The unit a metric is measured and bounded in (``s``, ``%``, ``°``, ``N``, ``PWM``, or ""
-    for a pure number such as ζ), from the grader's metric table."""
-    from wblab.grade.rubric import METRICS
-
-    return METRICS[metric][1] if metric in METRICS else ""
-
-
-def with_unit(v: float, unit: str, digits: int = 3) -> str:
-    """``v`` to ``digits`` significant digits with its unit (``0.71 s``, ``12.5 %``, ``3°``)."""
-    return f"{v:.{digits}g}" + (unit if unit == "°" else f" {unit}" if unit else "")
-
-
-def _vs(c: CheckResult) -> str:
-    """" ≤ 1 s", " > 4 s", " < 0.6": how the measured value stood against the bound."""
-    from wblab.grade.rubric import METRICS
-
-    bound, measured = finite_or_none(c.bound), finite_or_none(c.measured)
-    comparison = METRICS.get(c.metric, (None,))[0]
-    if bound is None or measured is None or comparison is None:
-        return ""
-    from wblab.grade.checks import linear_credit
-
-    ok = linear_credit(comparison, bound, None, measured)[0]  # the grader's own comparison
-    op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-    return f" {op[(comparison, ok)]} {with_unit(bound, metric_unit(c.metric))}"
 
 
 class _Context:
@@ -277,33 +213,33 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> boo
     lo, hi = RISE_LIMITS
     if c.metric == "rise_time":
         y90 = y0 + hi * step
-        span = f", to be crossed within {_g(bound)} s of 10 % (shaded)" if bound is not None else ""
+        span = f", to be crossed within {short_number(bound)} s of 10 % (shaded)" if bound is not None else ""
         ax.hlines(y90, te, end, colors=color, linestyles="--", lw=1.2,
-                  label=_wrap(f"{head}; the 90 % line {_g(y90)}°{span}"))
+                  label=_wrap(f"{head}; the 90 % line {short_number(y90)}°{span}"))
         if m.rise_start is not None:
             t10 = te + m.rise_start
             ax.plot([t10], [y0 + lo * step], "^", color=color, ms=8, zorder=5)
             if bound is not None:
                 ax.axvspan(t10, t10 + bound, color=color, alpha=BAND_ALPHA * 0.5, ec=color, lw=1)
         if m.rise_end is not None:
-            txt = (f"rise time (10 %→90 %) {_g(measured)} s{_vs(c)}" if measured is not None
+            txt = (f"rise time (10 %→90 %) {short_number(measured)} s{comparison_text(c)}" if measured is not None
                    else "reached 90 %")
             pa.note(te + m.rise_end, y90, f"{txt}: {result_text(c)}", color)
         elif m.peak is not None:
             got = 100 * (m.peak - m.y0) / m.step
             pa.note(te + m.peak_time, k(m.peak),
-                    f"rise time: got to {_g(got)} % of the step, needs 90 %: {result_text(c)}", color)
+                    f"rise time: got to {short_number(got)} % of the step, needs 90 %: {result_text(c)}", color)
         return True
     if c.metric in ("overshoot", "damping"):
         if c.metric == "overshoot" and bound is not None:
             _band(ax, [te, end], r, r + bound / 100.0 * step, color,
-                  _wrap(f"{head}; allowed: up to {_g(bound)} % past r"))
+                  _wrap(f"{head}; allowed: up to {short_number(bound)} % past r"))
         else:
             ax.plot([], [], "o", mfc="none", mec=color, label=_wrap(head))
         if m.peak is not None and m.overshoot_pct is not None:
-            what = (f"overshoot {_g(m.overshoot_pct)} %{_vs(c)}" if c.metric == "overshoot" else
-                    f"ζ {'≥ 1' if m.zeta_bound else _g(m.zeta) if m.zeta is not None else 'none'}"
-                    f"{_vs(c)} (from the overshoot, {_g(m.overshoot_pct)} %)")
+            what = (f"overshoot {short_number(m.overshoot_pct)} %{comparison_text(c)}" if c.metric == "overshoot" else
+                    f"ζ {'≥ 1' if m.zeta_bound else short_number(m.zeta) if m.zeta is not None else 'none'}"
+                    f"{comparison_text(c)} (from the overshoot, {short_number(m.overshoot_pct)} %)")
             pa.note(te + m.peak_time, k(m.peak), f"{what}: {result_text(c)}", color)
         elif m.peak is not None:  # never arrived: nothing to measure, said where it stalled
             why = clean_text(m.notes[0], 60) if m.notes else "not reached"
@@ -315,24 +251,24 @@ def _draw_step_check(pa: _Axes, c: CheckResult, m, color: str, head: str) -> boo
         band = m.settle_band * abs(step)
         _band(ax, [te, end], r - band, r + band, color,
               _wrap(f"{head}; ±{100 * m.settle_band:g} % band"
-                    + (f", inside by t = {_g(te + bound)} s" if bound is not None else "")))
+                    + (f", inside by t = {short_number(te + bound)} s" if bound is not None else "")))
         if bound is not None:
             ax.axvline(te + bound, color=color, ls="-.", lw=1.2)
         if m.settling_time is not None:
             x = te + m.settling_time
             y = float(np.interp(x, pa.t, k(pa.y))) if pa.t.size else r
-            pa.note(x, y, f"in the band from t = {_g(x)} s: settling time "
-                          f"{_g(m.settling_time)} s{_vs(c)}: {result_text(c)}", color)
+            pa.note(x, y, f"in the band from t = {short_number(x)} s: settling time "
+                          f"{short_number(m.settling_time)} s{comparison_text(c)}: {result_text(c)}", color)
         else:
             pa.note(end, float(np.interp(end, pa.t, k(pa.y))) if pa.y.size else r,
-                    f"not settled by {_g(end)} s: {result_text(c)}", color)
+                    f"not settled by {short_number(end)} s: {result_text(c)}", color)
         return True
     if c.metric == "steady_state_error" and m.hold is not None and m.final_value is not None:
         ax.axvspan(end - m.hold, end, color=color, alpha=BAND_ALPHA, ec=color, lw=1.2,
                    label=_wrap(f"{head}; averaged over this hold"))
-        err = f"{_g(measured)}°" if measured is not None else "not measured"
+        err = f"{short_number(measured)}°" if measured is not None else "not measured"
         pa.note(end - m.hold / 2, k(m.final_value),
-                f"steady-state error {err}{_vs(c)}: {result_text(c)}", color)
+                f"steady-state error {err}{comparison_text(c)}: {result_text(c)}", color)
         return True
     return False
 
@@ -351,22 +287,22 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
         mask = np.ones(len(t), dtype=bool)
     if c.metric == "angle_bound" and bound is not None:
         tw = t[mask] if mask.any() else np.array(pa.t_span)
-        _band(ax, [tw[0], tw[-1]], -bound, bound, color, _wrap(f"{head}; allowed |{_SYMBOL[c.signal]}| ≤ {_g(bound)}°"))
+        _band(ax, [tw[0], tw[-1]], -bound, bound, color, _wrap(f"{head}; allowed |{_SYMBOL[c.signal]}| ≤ {short_number(bound)}°"))
         y = np.degrees(traj.angle(c.signal))[mask] if len(t) else np.zeros(0)
         ok = np.isfinite(y)
         if ok.any():
             j = int(np.argmax(np.where(ok, np.abs(y), -np.inf)))
-            val = f"{_g(measured)}°" if measured is not None else f"{_g(abs(y[j]))}°"
-            pa.note(float(t[mask][j]), float(y[j]), f"largest |{_SYMBOL[c.signal]}| {val}{_vs(c)}: "
+            val = f"{short_number(measured)}°" if measured is not None else f"{short_number(abs(y[j]))}°"
+            pa.note(float(t[mask][j]), float(y[j]), f"largest |{_SYMBOL[c.signal]}| {val}{comparison_text(c)}: "
                                                    f"{result_text(c)}", color)
         return True
     if c.metric == "tracking_rms" and mask.any():
         ax.axvspan(t[mask][0], t[mask][-1], color=color, alpha=BAND_ALPHA * 0.5, ec=color, lw=1.2,
                    label=_wrap(f"{head}; RMS over this window"))
-        val = f"{_g(measured)}°" if measured is not None else "not measured"
+        val = f"{short_number(measured)}°" if measured is not None else "not measured"
         y = np.degrees(traj.angle(c.signal))[mask]
         pa.note(float(t[mask][len(y) // 2]), float(y[len(y) // 2]),
-                f"tracking RMS {val}{_vs(c)}: {result_text(c)}", color)
+                f"tracking RMS {val}{comparison_text(c)}: {result_text(c)}", color)
         return True
     return False
 
@@ -383,14 +319,14 @@ def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, hea
             over = np.where(np.isfinite(over), over, -np.inf)
             j, side = np.unravel_index(int(np.argmax(over)), over.shape)
             worst = max(0.0, float(over[j, side]))
-            txt = (f"left [0, 100] by {_g(worst)} PWM" if worst > 0 else "within [0, 100]")
+            txt = (f"left [0, 100] by {short_number(worst)} PWM" if worst > 0 else "within [0, 100]")
             pa.note(float(t[j]), float(cmd[j, side]), f"{txt}: {result_text(c)}", color)
         return True
     if c.metric in ("saturation_fraction", "finite"):
         ax.plot([], [], "s", color=color, label=_wrap(head))
         if c.metric == "saturation_fraction" and len(t):
             val = finite_or_none(c.measured)
-            frac = (f"saturated {_g(100 * val)} % of the time{_vs(c)}" if val is not None
+            frac = (f"saturated {short_number(100 * val)} % of the time{comparison_text(c)}" if val is not None
                     else "not measured")
             pa.note(float(t[len(t) // 2]), float(np.clip(cmd[len(t) // 2, 0], -10, 110)),
                     f"{frac}: {result_text(c)}", color)
@@ -417,14 +353,14 @@ def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
     tw = traj.t[mask]
     if tw.size == 1:
         pa.ax.errorbar(tw, [0.0], yerr=bound, fmt="none", ecolor=color, elinewidth=4, capsize=10,
-                       label=_wrap(f"{head}; allowed ±{_g(bound)} N at t = {_g(tw[0])} s"))
+                       label=_wrap(f"{head}; allowed ±{short_number(bound)} N at t = {short_number(tw[0])} s"))
     else:
-        _band(pa.ax, tw, -bound, bound, color, _wrap(f"{head}; allowed ±{_g(bound)} N"))
+        _band(pa.ax, tw, -bound, bound, color, _wrap(f"{head}; allowed ±{short_number(bound)} N"))
     ok = np.isfinite(err)
     if ok.any():
         j = int(np.argmax(np.where(ok, np.abs(err), -np.inf)))
         pa.note(float(tw[j]), float(err[j]),
-                f"|F − F_e| {_g(abs(err[j]))} N{_vs(c)}: {result_text(c)}", color)
+                f"|F − F_e| {short_number(abs(err[j]))} N{comparison_text(c)}: {result_text(c)}", color)
         # The scale of the judged samples: a bound of 0.05 N drowns under the steps' spikes.
         shown = _shown(err[ok])
         pa.focus += [float(np.min(shown)), float(np.max(shown)), -2 * bound, 2 * bound]

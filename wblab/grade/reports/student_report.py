@@ -26,18 +26,17 @@ from __future__ import annotations
 from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
-from wblab.grade.reports.report_plots import (metric_unit, scenario_figure, scenario_png, status_label,
-                                             with_unit)
-from wblab.grade.reports.sanitize import (MARKDOWN_CELL, finite_or_none, markdown_text, points_text,
-                                         safe_filename)
+from wblab.grade.reports.check_text import bound_cell, measured_cell, status_label
+from wblab.grade.reports.report_plots import scenario_figure, scenario_png
+from wblab.grade.reports.sanitize import MARKDOWN_CELL, markdown_text, points_text, safe_filename
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
 MAX_CELL = MARKDOWN_CELL
 
-__all__ = ["MAX_CELL", "bound_cell", "is_visible", "measured_cell", "md", "metric_unit", "pictured",
-           "png_names", "points_text", "scenario_figure", "scenario_order", "scenario_png",
-           "student_dir", "summary_markdown", "write_student_report"]
+__all__ = ["MAX_CELL", "is_visible", "md", "pictured", "png_names", "points_text", "scenario_figure",
+           "scenario_order", "scenario_png", "student_dir", "summary_markdown",
+           "write_student_report"]
 
 
 def student_dir(out_dir: Path | str, student_id: str) -> Path:
@@ -89,36 +88,6 @@ def png_names(scenarios: list[str]) -> dict[str, str]:
 # Summary ----------------------------------------------------------------------------------------
 
 md = markdown_text  # the name the summary's many cells read best with
-
-
-def _relative(metric: str) -> str:
-    """" (relative error)" for the metrics of labs 1–4, which measure the largest relative error
-    of what the student's function or answer gave (" (relative drift)" for energy), else "": a
-    bare "2" beside a wrong F_e reads as the student's F_e."""
-    from wblab.grade.models.schema import MODEL_METRICS
-
-    if metric not in MODEL_METRICS:
-        return ""
-    return " (relative drift)" if metric == "energy" else " (relative error)"
-
-
-def measured_cell(c: CheckResult) -> str:
-    """The Measured cell: the value with its unit, or "—" when nothing was measured."""
-    v = finite_or_none(c.measured)
-    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
-
-
-def bound_cell(c: CheckResult) -> str:
-    """The Bound cell: the comparison and the bound with its unit (``≤ 1 s``, ``≥ 0.6``)."""
-    from wblab.grade.rubric import METRICS
-
-    if c.metric == "pwm_limits":
-        return "within [0, 100] PWM"
-    v = finite_or_none(c.bound)
-    if v is None:
-        return "—"
-    op = {"max": "≤ ", "min": "≥ "}.get(METRICS.get(c.metric, ("max",))[0] or "", "")
-    return op + with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
 
 
 def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
