@@ -23,9 +23,12 @@ def check(
     """Every rubric parses, every reference solution passes its rubric, every quoted number holds."""
     from wblab.course import IN_PROCESS, check_course
     from wblab.errors import WblabError
+    from wblab.grade.sandbox.sandboxed import ISOLATIONS
 
-    if isolation not in (IN_PROCESS, "auto", "bubblewrap", "process"):
-        raise WblabError(f"--isolation: expected {IN_PROCESS}, auto, bubblewrap or process, got {isolation!r}")
+    choices = (IN_PROCESS, *ISOLATIONS)  # the sandbox's own list, so the two cannot drift apart
+    if isolation not in choices:
+        raise WblabError(f"--isolation: expected {', '.join(choices[:-1])} or {choices[-1]}, "
+                         f"got {isolation!r}")
 
     if jobs < 0:
         raise WblabError(f"--jobs: expected a positive number, got {jobs}")

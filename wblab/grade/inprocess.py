@@ -23,8 +23,9 @@ from wblab.grade.checks import score_rubric
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.grade.rubric import Rubric
 
-#: What reports say about the isolation of a reference graded here.
-IN_PROCESS = "in-process (trusted)"
+#: What reports say about the isolation of a reference graded here (``wblab check``'s option
+#: value for choosing this route is :data:`wblab.course.IN_PROCESS`).
+TRUSTED_ISOLATION = "in-process (trusted)"
 
 
 def fly_in_process(make_controller: Callable, rubric: Rubric) -> dict[str, list[tuple]]:
@@ -67,11 +68,15 @@ def score_in_process(make_controller: Callable, rubric: Rubric) -> list[CheckRes
 class _Trusted:
     """What the engines read of a session besides its calls (``record_usage``, the isolation)."""
 
-    isolation = IN_PROCESS
+    isolation = TRUSTED_ISOLATION
     stdout = ""
     stderr = ""
     cpu_used = 0.0
     machine_busy = False
+    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
+    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
+    #: same numbers here, whatever this process drew before it.
+    seed = 0
 
     def __init__(self, submission: Path, copy_kind: str, entry: str | None) -> None:
         from wblab.grade.sandbox.private_copy import entry_name
@@ -81,11 +86,6 @@ class _Trusted:
         self.entry = entry_name(submission, copy_kind, entry)
         self.root = str(submission if submission.is_dir() else submission.parent)
         self._stack = contextlib.ExitStack()
-
-    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
-    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
-    #: same numbers here, whatever this process drew before it.
-    seed = 0
 
     def __enter__(self):
         self._stack.enter_context(_restored_import_state(self.root))
