@@ -16,6 +16,11 @@ CSV_HEADER = (
     "psi_ref",
 )
 STATE_NAMES = CSV_HEADER[1:7]
+#: The angles ``Trajectory.ref`` holds a reference for, by column (φ has none: the yaw loop
+#: commands it).
+REFERENCE_COLUMNS = {"theta": 0, "psi": 1}
+#: How the angles are written on every picture and page.
+ANGLE_SYMBOLS = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 
 
 @dataclass
@@ -60,6 +65,12 @@ class Trajectory:
     def angle(self, name: str) -> np.ndarray:
         """One state column by name (``phi``, ``theta``, ``psi``, ``phi_dot``, …)."""
         return self.x[:, STATE_NAMES.index(name)]
+
+    def reference(self, name: str) -> np.ndarray | None:
+        """The reference samples (rad) of angle ``name`` (``theta``, ``psi``), or None for an
+        angle that has none (``phi``)."""
+        col = REFERENCE_COLUMNS.get(name)
+        return None if col is None else self.ref[:, col]
 
     def write_csv(self, path: Path | str) -> None:
         """Write the exact header of ``CSV_HEADER`` and one row per loop period (SI units)."""

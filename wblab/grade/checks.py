@@ -90,8 +90,8 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
         y = traj.angle(check.signal)[mask]
         if check.metric == "angle_bound":
             return float(np.degrees(np.max(np.abs(y)))), "", None
-        col = {"theta": 0, "psi": 1}.get(check.signal)
-        r = traj.ref[mask, col] if col is not None else np.zeros_like(y)
+        ref = traj.reference(check.signal)
+        r = ref[mask] if ref is not None else np.zeros_like(y)
         return float(np.degrees(np.sqrt(np.mean((r - y) ** 2)))), "", None
     if check.metric == "equilibrium_force":
         _, F, F_e = force_samples(traj, check, scen.plant)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from wblab.errors import WblabError
-from wblab.trajectory import Trajectory
+from wblab.trajectory import ANGLE_SYMBOLS, REFERENCE_COLUMNS, Trajectory
 
 
 def _figure_module():
@@ -35,8 +35,6 @@ def save_figure(fig, path: Path | str) -> None:
 # How each plant model is named in a plot's title: a student comparing two pictures must see
 # which equations flew (the simplified model of Lab 2 holds θ̈ = 0).
 MODEL_TITLES = {"full": "full model (eq. 3.3)", "simplified": "simplified model (Lab 2, θ̈ = 0)"}
-_REF_COLUMN = {"theta": 0, "psi": 1}
-_SYMBOLS = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 
 
 def model_title(traj: Trajectory) -> str:
@@ -80,10 +78,11 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
             ax.axhline(sign * deg(limit), color="tab:red", ls=":", lw=1.2,
                        label=f"±{deg(limit):.3g}° φ_c limit" if sign == 1 else None)
     ax.set_ylabel("φ (deg)")
-    for ax, name, sym in zip(axes[1:3], ("theta", "psi"), ("θ", "ψ")):
+    for ax, name in zip(axes[1:3], ("theta", "psi")):
+        sym = ANGLE_SYMBOLS[name]
         ax.plot(t, deg(traj.angle(name)), color="tab:blue", label=sym)
         if uses_reference(traj, name):
-            ax.plot(t, deg(traj.ref[:, _REF_COLUMN[name]]), "--", color="tab:orange",
+            ax.plot(t, deg(traj.reference(name)), "--", color="tab:orange",
                     label=f"{sym}_c (reference)")
         ax.set_ylabel(f"{sym} (deg)")
     ax = axes[3]
@@ -101,7 +100,7 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
     for ax in axes:
         ax.grid(True, alpha=0.3)
         _outside_legend(ax)
-    ignored = "" if any(uses_reference(traj, n) for n in _REF_COLUMN) else \
+    ignored = "" if any(uses_reference(traj, n) for n in REFERENCE_COLUMNS) else \
         " (reads no reference, so none is drawn)"
     fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')} on the "
                           f"{model_title(traj)}{ignored}")
@@ -121,18 +120,18 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     plt = _figure_module()
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
-    for ax, name, col, ref_col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2), (None, 0, 1)):
-        sym = _SYMBOLS[name]
+    for ax, name, col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2)):
+        sym = ANGLE_SYMBOLS[name]
         ax.plot(ref.t, deg(ref.x[:, col]), label=f"{sym}: reference plant")
         ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{sym}: your model")
-        if ref_col is not None and uses_reference(ref, name):
-            ax.plot(ref.t, deg(ref.ref[:, ref_col]), ":", color="0.4", label=f"{sym}_c (command)")
+        if ref.reference(name) is not None and uses_reference(ref, name):
+            ax.plot(ref.t, deg(ref.reference(name)), ":", color="0.4", label=f"{sym}_c (command)")
         ax.set_ylabel(f"{sym} (deg)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     ax = axes[3]
     for name, col in (("phi", 0), ("theta", 1), ("psi", 2)):
-        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{_SYMBOLS[name]}")
+        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{ANGLE_SYMBOLS[name]}")
     ax.set_ylabel("yours − reference (deg)")
     ax.set_xlabel("t (s)")
     ax.grid(True, alpha=0.3)

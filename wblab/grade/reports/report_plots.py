@@ -44,15 +44,13 @@ from wblab.grade.reports.check_text import comparison_text, result_text, short_n
 from wblab.grade.reports.sanitize import clean_text, finite_or_none
 from wblab.grade.results import CheckResult
 from wblab.metrics import RISE_LIMITS
-from wblab.trajectory import Trajectory
+from wblab.trajectory import ANGLE_SYMBOLS, Trajectory
 
 ANGLE_SIGNALS = ("theta", "psi", "phi")
 PWM_METRICS = ("pwm_limits", "saturation_fraction", "finite")
 PWM_LIMITS = (0.0, 100.0)
 FONT = 10  # pt; the smallest text is FONT - 1, still ≥ 9 at the saved dpi
 BAND_ALPHA = 0.3
-_REF_COLUMN = {"theta": 0, "psi": 1}  # Trajectory.ref holds (θ_c, ψ_c); φ has no reference
-_SYMBOL = {"theta": "θ", "psi": "ψ", "phi": "φ"}
 STATUS_COLOR = {"passed": "tab:green", "FAILED": "tab:red", "not scored": "0.45"}
 # A student may return any finite float (1.7e308 PWM is finite): matplotlib cannot scale an axis
 # to such numbers (its transforms overflow and it raises LinAlgError), so what is *drawn* is
@@ -127,10 +125,9 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         return None
     from wblab.metrics import shape_of_arrived_step, step_metrics
 
-    t, col = traj.t, _REF_COLUMN.get(c.signal)
-    if col is None or len(t) < 2:
+    t, r_col = traj.t, traj.reference(c.signal)
+    if r_col is None or len(t) < 2:
         return None
-    r_col = traj.ref[:, col]
     k = int(np.searchsorted(t, edge + 1e-9))
     if k >= len(t) or not np.isfinite(r_col[k]):
         return None
@@ -287,13 +284,13 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
         mask = np.ones(len(t), dtype=bool)
     if c.metric == "angle_bound" and bound is not None:
         tw = t[mask] if mask.any() else np.array(pa.t_span)
-        _band(ax, [tw[0], tw[-1]], -bound, bound, color, _wrap(f"{head}; allowed |{_SYMBOL[c.signal]}| ≤ {short_number(bound)}°"))
+        _band(ax, [tw[0], tw[-1]], -bound, bound, color, _wrap(f"{head}; allowed |{ANGLE_SYMBOLS[c.signal]}| ≤ {short_number(bound)}°"))
         y = np.degrees(traj.angle(c.signal))[mask] if len(t) else np.zeros(0)
         ok = np.isfinite(y)
         if ok.any():
             j = int(np.argmax(np.where(ok, np.abs(y), -np.inf)))
             val = f"{short_number(measured)}°" if measured is not None else f"{short_number(abs(y[j]))}°"
-            pa.note(float(t[mask][j]), float(y[j]), f"largest |{_SYMBOL[c.signal]}| {val}{comparison_text(c)}: "
+            pa.note(float(t[mask][j]), float(y[j]), f"largest |{ANGLE_SYMBOLS[c.signal]}| {val}{comparison_text(c)}: "
                                                    f"{result_text(c)}", color)
         return True
     if c.metric == "tracking_rms" and mask.any():
@@ -453,12 +450,12 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
             pa.y = traj.angle(name)
             deg = np.degrees(pa.y)
             ax.plot(t, _shown(deg), color="tab:blue", lw=1.8,
-                    label=f"{_SYMBOL[name]} ({name}){_clipped_note(deg)}")
-            col = _REF_COLUMN.get(name)
-            if col is not None:
-                ax.plot(t, np.degrees(traj.ref[:, col]), "--", color="black", lw=1,
-                        label=f"{_SYMBOL[name]} reference")
-            ax.set_ylabel(f"{_SYMBOL[name]} (deg)", fontsize=FONT)
+                    label=f"{ANGLE_SYMBOLS[name]} ({name}){_clipped_note(deg)}")
+            ref = traj.reference(name)
+            if ref is not None:
+                ax.plot(t, np.degrees(ref), "--", color="black", lw=1,
+                        label=f"{ANGLE_SYMBOLS[name]} reference")
+            ax.set_ylabel(f"{ANGLE_SYMBOLS[name]} (deg)", fontsize=FONT)
         elif name == "pwm":
             cmd = traj.commands
             ax.plot(t, _shown(cmd[:, 0]), color="tab:blue", lw=1.4,
