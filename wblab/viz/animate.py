@@ -64,11 +64,10 @@ def _pose_at(traj: Trajectory, i: int) -> tuple[tuple[float, float, float], dict
     """The pose at sample ``i`` and what the frame shows beside it: the time and the references
     (none when the run's controller reads none, as ``simulate --plot`` draws none: a ghost arm
     toward a reference the open-loop autopilot ignores would look like a failure to track)."""
-    from wblab.viz.plots import uses_reference
+    from wblab.viz.plots import uses_any_reference
 
     phi, theta, psi = (float(v) for v in traj.x[i, :3])
-    reads = any(uses_reference(traj, name) for name in ("theta", "psi"))
-    ref = (float(traj.ref[i, 0]), float(traj.ref[i, 1])) if reads else None
+    ref = (float(traj.ref[i, 0]), float(traj.ref[i, 1])) if uses_any_reference(traj) else None
     return (phi, theta, psi), {"t": float(traj.t[i]), "ref": ref}
 
 

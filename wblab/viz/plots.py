@@ -50,6 +50,12 @@ def uses_reference(traj: Trajectory, name: str) -> bool:
     return name in traj.meta.get("references", ("theta", "psi"))
 
 
+def uses_any_reference(traj: Trajectory) -> bool:
+    """Whether the controller of ``traj`` read θ_c or ψ_c (:func:`uses_reference`); a run of one
+    that read neither (the open-loop autopilot) is drawn without references."""
+    return any(uses_reference(traj, name) for name in REFERENCE_COLUMNS)
+
+
 def _outside_legend(ax) -> None:
     # Beside the panel, never over the traces (a legend inside hides the part of a step a
     # student is reading).
@@ -100,7 +106,7 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
     for ax in axes:
         ax.grid(True, alpha=0.3)
         _outside_legend(ax)
-    ignored = "" if any(uses_reference(traj, n) for n in REFERENCE_COLUMNS) else \
+    ignored = "" if uses_any_reference(traj) else \
         " (reads no reference, so none is drawn)"
     fig.suptitle(title or f"wblab simulate: {traj.meta.get('controller', '')} on the "
                           f"{model_title(traj)}{ignored}")
