@@ -157,6 +157,9 @@ class TrustedSteps(_Trusted):
         self._steppers: list = []
 
     def start(self) -> None:
+        """Load the controller file (one stepper per scenario), as the child does; a file that
+        does not load is :class:`~wblab.grade.sandbox.verdict.SubmissionFailed`, as in the
+        sandbox."""
         from wblab.grade.sandbox import child_adapters as A
 
         if self.kind == "mathscript":
@@ -166,6 +169,8 @@ class TrustedSteps(_Trusted):
         self._steppers = self._start(load)
 
     def step(self, obs: Sequence[Sequence[float]], active: Sequence[bool]) -> list:
+        """One loop period of every active scenario: its PWM command, or None for a scenario
+        that is not active or has failed (why is in :attr:`failures`, worded as the child's)."""
         from wblab.grade.sandbox import child_adapters as A
         from wblab.grade.sandbox import protocol as P
         from wblab.grade.sandbox.runner import attempt
@@ -204,12 +209,15 @@ class TrustedFunctions(_Trusted):
         self._calls: list = []
 
     def start(self) -> None:
+        """Load the file's functions for the conventions, as the child does."""
         from wblab.grade.sandbox import child_functions as F
 
         self._calls = self._start(lambda: F.load_functions(self.root, self.entry, self.params,
                                                            self.conventions))
 
     def call(self, convention: str, rows: Sequence[Sequence[float]], what: str = ""):
+        """The function of ``convention`` at each row, stopping at the first failure, returned as
+        :class:`~wblab.grade.sandbox.functions.FunctionSession` returns it."""
         from wblab.grade.sandbox import child_adapters as A
         from wblab.grade.sandbox import protocol as P
         from wblab.grade.sandbox.functions import batch_result

@@ -77,6 +77,7 @@ class ForceInset:
 
     @property
     def panels(self) -> tuple:
+        """The three axes (PWM, force, torque's twin) that :meth:`freeze` turns into a picture."""
         return self.pwm, self.force, self.torque
 
     def cursor_time(self, i: int = 0) -> float:
