@@ -38,9 +38,9 @@ from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.check_text import bound_cell, measured_cell
-from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, new_shape_groups
+from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, new_shape_groups, statistics_markdown
 from wblab.grade.reports.sanitize import clean_text, fmt_number, points_text
-from wblab.grade.reports.student_report import is_visible
+from wblab.grade.reports.student_report import is_visible, pictured, png_names, student_dir
 from wblab.grade.results import CheckResult, GradeRun, StudentResult, check_status
 
 INDEX = "index.html"
@@ -159,8 +159,6 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
 def student_pictures(folder: Path, scenarios: Sequence[str]) -> list[tuple[str, bytes]]:
     """(scenario, PNG bytes) for each scenario whose picture is in ``folder``, in order. A
     missing or unreadable file (a scenario that did not fly) is left out, never guessed."""
-    from wblab.grade.reports.student_report import png_names
-
     out = []
     for scen, name in png_names(list(scenarios)).items():
         path = folder / name
@@ -229,8 +227,6 @@ def write_student_page(out_dir: Path | str, student: StudentResult, scenarios: S
                        show_hidden: bool = False) -> Path:
     """Write ``<out_dir>/<safe id>/index.html`` beside the PNGs the student report wrote for
     ``scenarios`` (embedded from there); returns its path."""
-    from wblab.grade.reports.student_report import pictured, student_dir
-
     folder = student_dir(out_dir, student.id)
     page = folder / INDEX
     # Names over every scenario, as the student report gives them; embedded, only the pictures
@@ -286,8 +282,6 @@ def histogram_svg(scores: Sequence[float], max_score: float, bins: int = 10) -> 
 def student_href(student_id: str) -> str:
     """The relative URL of a student's page from the class index: their folder (as
     :func:`student_dir` names it) percent-encoded, then ``index.html``."""
-    from wblab.grade.reports.student_report import student_dir
-
     return quote(student_dir(".", student_id).name, safe="") + "/" + INDEX
 
 
@@ -322,7 +316,6 @@ def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = No
              + f"; rubric <code>{_h(run.rubric_path, 300)}</code>; wblab {_h(run.wblab_version, 40)}."
              "</p>\n<p class=\"note\">For staff: this page shows every student and every check, "
              "hidden ones included. Each student's own page (linked) shows only what they may see.</p>\n"]
-    # The class table.
     head = ["<th data-type=\"text\">Student</th>", "<th data-type=\"number\" class=\"num\">Score</th>",
             "<th data-type=\"text\">Verdict</th>"]
     head += [f"<th data-type=\"number\" class=\"num\">{_h(name, 200)}<br><small>{_h(scen, 200)}</small></th>"
@@ -420,10 +413,6 @@ def _class_file(out: Path, name: str) -> Path:
 def write_class_report(out_dir: Path | str, run: GradeRun, stats: dict[str, Any]) -> Path:
     """Write ``<out_dir>/index.html`` and ``<out_dir>/summary.md`` (the class statistics) for
     staff; returns the index's path."""
-    from wblab.grade.reports.class_stats import statistics_markdown
-
-    from wblab.grade.reports.student_report import student_dir
-
     out = Path(out_dir)
     index = _class_file(out, INDEX)
     # A student whose report failed (the grader's fault) has no page: no dead link to it.
