@@ -88,6 +88,11 @@ def _rubric_order(students: Sequence[StudentResult]) -> dict[tuple[str, str], in
     return order
 
 
+def rate_text(rate: float | None) -> str:
+    """A pass rate as both class pages write it: ``83 %``, or "—" when nobody had the check."""
+    return "—" if rate is None else f"{100 * rate:.0f} %"
+
+
 def most_failed(rates: Sequence[dict[str, Any]], n: int = MOST_FAILED) -> list[dict[str, Any]]:
     """The ``n`` checks with the most failures (not-scored ones are not failures here: they say
     the code did not run, which the verdicts already count), most first; none with 0."""
@@ -160,7 +165,7 @@ def statistics_markdown(stats: dict[str, Any], *, rubric_name: str = "") -> str:
     lines += ["", "## Checks", "", "| Scenario | Check | Passed | Failed | Not scored | Pass rate |",
               "|---|---|---|---|---|---|"]
     for r in stats["checks"]:
-        rate = "—" if r["pass_rate"] is None else f"{100 * r['pass_rate']:.0f} %"
+        rate = rate_text(r["pass_rate"])
         lines.append(f"| {md(r['scenario'])} | {md(r['name'])} | {r['passed']} | {r['failed']} | "
                      f"{r['not_scored']} | {rate} |")
     lines += ["", NOT_SCORED_NOTE, "", "## Most failed", ""]

@@ -38,7 +38,8 @@ from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
 from wblab.grade.reports.check_text import bound_cell, measured_cell
-from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, new_shape_groups, statistics_markdown
+from wblab.grade.reports.class_stats import (NOT_SCORED_NOTE, new_shape_groups, rate_text,
+                                             statistics_markdown)
 from wblab.grade.reports.sanitize import clean_text, fmt_number, points_text
 from wblab.grade.reports.student_report import is_visible, pictured, png_names, student_dir
 from wblab.grade.results import CheckResult, GradeRun, StudentResult, check_status
@@ -371,7 +372,7 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
                  "<th class=\"num\">Passed</th><th class=\"num\">Failed</th><th class=\"num\">Not scored</th>"
                  "<th class=\"num\">Pass rate</th></tr></thead>\n<tbody>\n")
     for r in stats["checks"]:
-        rate = "—" if r["pass_rate"] is None else f"{100 * r['pass_rate']:.0f} %"
+        rate = rate_text(r["pass_rate"])
         parts.append(f"<tr><td>{_h(r['scenario'], 300)}</td><td>{_h(r['name'], 300)}</td>"
                      f"<td class=\"num\">{r['passed']}</td><td class=\"num\">{r['failed']}</td>"
                      f"<td class=\"num\">{r['not_scored']}</td><td class=\"num\">{rate}</td></tr>\n")
