@@ -6,7 +6,7 @@ Every node keeps the 1-based line and column where it starts (for operators: of 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
+from typing import Iterator, Union
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,6 +140,19 @@ class Continue:
 
 
 Stmt = Union[Assign, ExprStmt, If, For, While, Break, Continue]
+
+
+def statements(body) -> Iterator[Stmt]:
+    """Every statement of ``body`` and of the blocks nested in it, in source order (an
+    ``if``/``for``/``while`` before the statements of its blocks)."""
+    for s in body:
+        yield s
+        if isinstance(s, (For, While)):
+            yield from statements(s.body)
+        elif isinstance(s, If):
+            for _cond, branch in s.branches:
+                yield from statements(branch)
+            yield from statements(s.orelse)
 
 
 def sub_expressions(expr: Expr) -> tuple[Expr, ...]:

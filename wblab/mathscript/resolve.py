@@ -70,24 +70,13 @@ def _assigns_ans(stmt: n.ExprStmt, variables: Collection[str]) -> bool:
 
 def _collect_assignments(body, inputs, first: dict[str, tuple[int, int]]) -> None:
     expression_statements: list[n.ExprStmt] = []
-
-    def walk(stmts) -> None:
-        for s in stmts:
-            if isinstance(s, n.Assign):
-                first.setdefault(s.target, (s.line, s.column))
-            elif isinstance(s, n.For):
-                first.setdefault(s.var, (s.line, s.column))
-                walk(s.body)
-            elif isinstance(s, n.If):
-                for _cond, branch in s.branches:
-                    walk(branch)
-                walk(s.orelse)
-            elif isinstance(s, n.While):
-                walk(s.body)
-            elif isinstance(s, n.ExprStmt):
-                expression_statements.append(s)
-
-    walk(body)
+    for s in n.statements(body):
+        if isinstance(s, n.Assign):
+            first.setdefault(s.target, (s.line, s.column))
+        elif isinstance(s, n.For):
+            first.setdefault(s.var, (s.line, s.column))
+        elif isinstance(s, n.ExprStmt):
+            expression_statements.append(s)
     known = inputs | set(first)
     for s in expression_statements:
         if _assigns_ans(s, known):

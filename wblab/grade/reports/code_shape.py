@@ -164,23 +164,8 @@ def mathscript_shape(source: str) -> str:
             return name
         return local.setdefault(name, f"v{len(local)}")
 
-    assigned: set[str] = set()
-
-    def collect(body) -> None:
-        for s in body:
-            if isinstance(s, n.Assign):
-                assigned.add(s.target)
-            elif isinstance(s, n.For):
-                assigned.add(s.var)
-                collect(s.body)
-            elif isinstance(s, n.While):
-                collect(s.body)
-            elif isinstance(s, n.If):
-                for _, b in s.branches:
-                    collect(b)
-                collect(s.orelse)
-
-    collect(stmts)
+    assigned = {s.target if isinstance(s, n.Assign) else s.var
+                for s in n.statements(stmts) if isinstance(s, (n.Assign, n.For))}
 
     def form(node: Any) -> Any:
         if isinstance(node, tuple):
