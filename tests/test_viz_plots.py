@@ -11,7 +11,7 @@ from wblab.controllers.registry import make_controller
 from wblab.params import Params
 from wblab.signals import parse_signal
 from wblab.sim import simulate
-from wblab.viz.plots import _figure_module, trajectory_figure
+from wblab.viz.plots import file_pyplot, trajectory_figure
 
 P = Params()
 
@@ -35,7 +35,7 @@ def _line(ax, label):
 def close():
     figs = []
     yield figs.append
-    plt = _figure_module()
+    plt = file_pyplot()
     for f in figs:
         plt.close(f)
 

@@ -13,7 +13,7 @@ from wblab.design.pid import design_pid, imaginary_axis_crossing
 from wblab.design.presets import slc_design
 from wblab.design.slc import design_slc
 from wblab.params import Params
-from wblab.viz.plots import _figure_module
+from wblab.viz.plots import file_pyplot
 from wblab.viz.rlocus import root_locus_figure
 
 P = Params()
@@ -35,7 +35,7 @@ def figure():
 
     yield make
     for f in figs:
-        _figure_module().close(f)
+        file_pyplot().close(f)
 
 
 @pytest.mark.parametrize("which", DESIGNS)
@@ -159,7 +159,7 @@ def test_the_verdict_is_the_design_models_and_the_flown_loop_differs():
         (note,) = [t.get_text() for t in fig.axes[1].texts if "UNSTABLE" in t.get_text()]
         assert "eq. 7.2's closed loop" in note
     finally:
-        _figure_module().close(fig)
+        file_pyplot().close(fig)
 
 
 def test_a_large_ki_real_pole_is_not_called_the_slowest():

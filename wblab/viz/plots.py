@@ -10,10 +10,12 @@ from wblab.errors import WblabError
 from wblab.trajectory import ANGLE_SYMBOLS, REFERENCE_COLUMNS, Trajectory
 
 
-def _figure_module():
+def file_pyplot():
+    """``matplotlib.pyplot`` on the Agg backend, for every figure wblab writes to a file (the
+    plots, the root locus, the report pictures): files, never a window."""
     import matplotlib
 
-    matplotlib.use("Agg")  # files, never a window, whatever the environment's default
+    matplotlib.use("Agg")  # whatever the environment's default
     import matplotlib.pyplot as plt
 
     return plt
@@ -21,7 +23,7 @@ def _figure_module():
 
 def save_figure(fig, path: Path | str) -> None:
     """Write ``fig`` to ``path`` (format from the suffix) and close it; I/O errors are one line."""
-    plt = _figure_module()
+    plt = file_pyplot()
     try:
         if isinstance(path, (str, Path)):  # not a file object
             Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -69,7 +71,7 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
     loop (guide Lab 6: the yaw loop commands φ_c, limited to ±A_φ); θ and ψ with their
     references when the controller reads them; the PWM applied (and requested when the plant
     clipped it) over the shaded [0, 100] range the motors take (Appendix B)."""
-    plt = _figure_module()
+    plt = file_pyplot()
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9), sharex=True, layout="constrained")
     deg = np.degrees
     t = traj.t
@@ -123,7 +125,7 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     both (the reference solid, theirs dashed) with the reference's command when the controller
     reads it, and the difference yours − reference of all three in the last panel
     (``simulate --dynamics``)."""
-    plt = _figure_module()
+    plt = file_pyplot()
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
     for ax, name, col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2)):

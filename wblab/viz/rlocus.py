@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wblab.viz.plots import _figure_module, save_figure
+from wblab.viz.plots import file_pyplot, save_figure
 
 UNSTABLE_COLOR = "tab:red"
 
@@ -62,7 +62,7 @@ def root_locus_figure(pid):
     aspect, so a ζ line is at its true angle."""
     import control
 
-    plt = _figure_module()
+    plt = file_pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 8), layout="constrained")
     for ax, integ, name, eq in zip(axes, (pid.pitch, pid.yaw), ("pitch (θ)", "yaw (ψ)"),
                                    ("eq. 7.1", "eq. 7.2")):

@@ -430,9 +430,9 @@ def scenario_figure(traj: Trajectory, checks: list[CheckResult], title: str, *,
     matplotlib.figure.Figure
         Close it (``plt.close``) or render it with :func:`scenario_png`.
     """
-    from wblab.viz.plots import _figure_module
+    from wblab.viz.plots import file_pyplot
 
-    plt = _figure_module()
+    plt = file_pyplot()
     ctx = _Context(traj, verdict, message)
     t = np.asarray(traj.t, dtype=float)
     if len(t) == 0:
