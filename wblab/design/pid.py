@@ -24,6 +24,12 @@ def damping(poles: np.ndarray) -> np.ndarray:
     return np.where(mag > 1e-12, -np.real(poles) / np.where(mag > 1e-12, mag, 1.0), 1.0)
 
 
+def is_stable(poles) -> bool:
+    """Every pole in the open left half-plane: the one stability rule of the design path (the
+    integrator's design model and the linear cascade ``--verify`` flies)."""
+    return bool(np.max(np.real(poles)) < 0)
+
+
 @dataclass(frozen=True)
 class IntegratorDesign:
     """A PD loop with its integrator gain, the criterion that chose it, and the closed loop."""
@@ -64,8 +70,7 @@ class IntegratorDesign:
         """Every closed-loop pole in the open left half-plane. At k_I = 0 the pole at the origin
         is the integrator's, which is not there (its zero cancels it in eq. 7.1): the PD loop's
         poles decide."""
-        poles = self.pd.poles if self.ki == 0 else self.poles
-        return bool(np.max(np.real(poles)) < 0)
+        return is_stable(self.pd.poles if self.ki == 0 else self.poles)
 
     @property
     def crossing(self) -> tuple[float, float] | None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wblab.design.gains import Gains
+from wblab.design.pid import is_stable
 from wblab.params import Params
 
 # (loop, controller kind, pitch reference, yaw reference, duration, which edge to judge)
@@ -95,6 +96,6 @@ def compare(kind: str, p: Params, gains: Gains, closed_loops: dict, predicted: d
             {"rise_time": cas.rise_time, "overshoot_pct": cas.overshoot_pct},
             {"rise_time": nl.rise_time, "overshoot_pct": nl.overshoot_pct},
             float(np.max(traj.u_cmd)), float(np.min(traj.u_cmd)),
-            bool(np.max(np.real(cas_loop.poles())) < 0),
+            is_stable(cas_loop.poles()),
         ))
     return out
