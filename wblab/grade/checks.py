@@ -45,6 +45,12 @@ def force_samples(traj: Trajectory, check: Check, plant) -> tuple[np.ndarray, np
     return mask, F, F_e
 
 
+def several_edges(scen: Scenario, signal: str) -> bool:
+    """Whether ``signal``'s reference steps more than once (a square wave): then the worst edge
+    decides a step check, and every message and picture names the edge it measured."""
+    return len(scen.reference(signal).edges(scen.duration)) > 1
+
+
 def check_edges(check: Check, scen: Scenario) -> list[tuple[float, float, float]]:
     """The reference edges a step check measures: every one, or the rubric's ``edge``."""
     edges = scen.reference(check.signal).edges(scen.duration)
@@ -167,7 +173,7 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
     # On a square wave the worst of several edges decides: say which, or the student cannot
     # find the step that cost the points.
     where = (f" on the edge at {edge_time:.2f} s" if edge_time is not None
-             and len(scen.reference(check.signal).edges(scen.duration)) > 1 else "")
+             and several_edges(scen, check.signal) else "")
     if value is not None and not math.isfinite(value):
         # e.g. PWM of 1.7e308 makes the force infinite: a failed check, never a crash later on
         return CheckResult(score=0.0, passed=False, measured=None, edge_time=edge_time,

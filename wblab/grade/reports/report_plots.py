@@ -366,9 +366,11 @@ def _draw_force_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
 
 def _edge_of(c: CheckResult, ctx: _Context) -> str:
     """" (edge at 50 s)" when the reference has several edges (a square wave), else ""."""
+    from wblab.grade.checks import several_edges
+
     edge = finite_or_none(c.edge_time)
-    ref = ctx.spec.reference(c.signal) if ctx.spec is not None and edge is not None else None
-    if ref is None or len(ref.edges(ctx.spec.duration)) < 2:
+    if (edge is None or ctx.spec is None or ctx.spec.reference(c.signal) is None
+            or not several_edges(ctx.spec, c.signal)):
         return ""
     return f" (edge at {edge:g} s)"
 
