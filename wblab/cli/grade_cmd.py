@@ -198,20 +198,12 @@ def grade(
         run.hostname = ""
     stats = None
     if not (gradescope or prairielearn):  # one submission: no class to describe
-        from wblab.grade.reports.class_stats import class_statistics
+        from wblab.grade.reports.class_stats import safe_class_statistics
 
-        try:
-            stats = run.statistics = class_statistics(run, subs)
-        except Exception as exc:  # every grade is saved: a statistic must not lose the reports
-            # The code comparison is the part that reads the students' files; without it the
-            # scores and pass rates (and the class page, the table of every student) remain.
-            try:
-                stats = run.statistics = class_statistics(run)
-                warning_line(f"the students' code could not be compared ({type(exc).__name__}: "
-                             f"{exc}); the other class statistics are written, 'not compared'")
-            except Exception:
-                warning_line(f"the class statistics could not be computed ({type(exc).__name__}: "
-                             f"{exc}); the grades and reports are written without them")
+        stats, why = safe_class_statistics(run, subs)
+        run.statistics = stats
+        if why is not None:
+            warning_line(why)
     if results_dir is not None:  # the summary again, with what only the command knows
         from wblab.grade.classroom import ResultStore
 

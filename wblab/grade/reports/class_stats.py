@@ -137,6 +137,24 @@ def class_statistics(run: GradeRun, submissions: Iterable | None = None) -> dict
     return out
 
 
+def safe_class_statistics(run: GradeRun, submissions: Iterable | None
+                          ) -> tuple[dict[str, Any] | None, str | None]:
+    """(:func:`class_statistics`, None), never raising: every grade is already saved, and a
+    statistic must not lose the reports. When the code comparison (the part that reads the
+    students' files) fails, the rest is computed without it ("not compared") and the second item
+    says why; when even that fails, (None, why)."""
+    try:
+        return class_statistics(run, submissions), None
+    except Exception as exc:  # a student's file, or a bug of ours: either way, warn and go on
+        try:
+            return class_statistics(run), (
+                f"the students' code could not be compared ({type(exc).__name__}: {exc}); the "
+                "other class statistics are written, 'not compared'")
+        except Exception:
+            return None, (f"the class statistics could not be computed ({type(exc).__name__}: "
+                          f"{exc}); the grades and reports are written without them")
+
+
 def new_shape_groups(stats: dict[str, Any]) -> list[list[str]]:
     """The same-shape groups that are not just an identical group again (identical files are
     the same program too; a report lists them once)."""
