@@ -4,7 +4,7 @@ summary of the checks, for the student or the TA who reads their grade.
 ``out_dir/<safe id>/`` holds
 
 * ``<safe scenario>.png``: the scenario as flown, drawn by
-  :mod:`wblab.grade.reports.report_plots` (:func:`scenario_figure` builds the Figure,
+  :mod:`wblab.grade.reports.report_plots` (its :func:`scenario_figure` builds the Figure,
   :func:`scenario_png` renders it): every scored signal (the angles against their references,
   a PWM panel with the limits 0 and 100, a force panel against F_e), each visible check's bound
   shaded where it applies and its measured value and result (passed, FAILED, not scored) written
@@ -27,15 +27,12 @@ from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
 from wblab.grade.reports.check_text import bound_cell, measured_cell, status_label
-from wblab.grade.reports.report_plots import scenario_figure, scenario_png
-from wblab.grade.reports.sanitize import MARKDOWN_CELL, markdown_text, points_text, safe_filename
+from wblab.grade.reports.report_plots import scenario_png
+from wblab.grade.reports.sanitize import markdown_text, points_text, safe_filename
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
-MAX_CELL = MARKDOWN_CELL
-
-__all__ = ["MAX_CELL", "is_visible", "md", "pictured", "png_names", "points_text", "scenario_figure",
-           "scenario_order", "scenario_png", "student_dir", "summary_markdown",
+__all__ = ["is_visible", "pictured", "png_names", "scenario_order", "student_dir", "summary_markdown",
            "write_student_report"]
 
 
