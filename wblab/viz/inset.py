@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wblab.params import Params
+from wblab.params import PWM_MAX, Params
 from wblab.trajectory import Trajectory
 
 
@@ -32,7 +32,7 @@ class ForceInset:
         self.pwm = fig.add_axes((0.08, bottom, 0.37, 0.19))
         self.force = fig.add_axes((0.56, bottom, 0.33, 0.19))
         ax = self.pwm
-        for lim in (0.0, 100.0):
+        for lim in (0.0, PWM_MAX):
             ax.axhline(lim, color="0.4", ls=":", lw=1.0)
         ax.plot(t, u[:, 0], "-", color="tab:red", lw=2.2, alpha=0.8, label="u_l")
         ax.plot(t, u[:, 1], "--", color="tab:green", lw=1.3, label="u_r")

@@ -44,11 +44,12 @@ from wblab.grade.reports.check_text import comparison_text, result_text, short_n
 from wblab.grade.reports.sanitize import clean_text, finite_or_none
 from wblab.grade.results import CheckResult
 from wblab.metrics import RISE_LIMITS
+from wblab.params import PWM_MAX
 from wblab.trajectory import ANGLE_SYMBOLS, Trajectory
 
 ANGLE_SIGNALS = ("theta", "psi", "phi")
 PWM_METRICS = ("pwm_limits", "saturation_fraction", "finite")
-PWM_LIMITS = (0.0, 100.0)
+PWM_LIMITS = (0.0, PWM_MAX)  # what pwm_limits judges (Appendix B)
 FONT = 10  # pt; the smallest text is FONT - 1, still ≥ 9 at the saved dpi
 BAND_ALPHA = 0.3
 STATUS_COLOR = {"passed": "tab:green", "FAILED": "tab:red", "not scored": "0.45"}
