@@ -23,8 +23,9 @@ from wblab.grade.checks import score_rubric
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.grade.rubric import Rubric
 
-#: What reports say about the isolation of a reference graded here.
-IN_PROCESS = "in-process (trusted)"
+#: What reports say about the isolation of a reference graded here (``wblab check``'s option
+#: value for choosing this route is :data:`wblab.course.IN_PROCESS`).
+TRUSTED_ISOLATION = "in-process (trusted)"
 
 
 def fly_in_process(make_controller: Callable, rubric: Rubric) -> dict[str, list[tuple]]:
@@ -67,11 +68,15 @@ def score_in_process(make_controller: Callable, rubric: Rubric) -> list[CheckRes
 class _Trusted:
     """What the engines read of a session besides its calls (``record_usage``, the isolation)."""
 
-    isolation = IN_PROCESS
+    isolation = TRUSTED_ISOLATION
     stdout = ""
     stderr = ""
     cpu_used = 0.0
     machine_busy = False
+    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
+    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
+    #: same numbers here, whatever this process drew before it.
+    seed = 0
 
     def __init__(self, submission: Path, copy_kind: str, entry: str | None) -> None:
         from wblab.grade.sandbox.private_copy import entry_name
@@ -81,11 +86,6 @@ class _Trusted:
         self.entry = entry_name(submission, copy_kind, entry)
         self.root = str(submission if submission.is_dir() else submission.parent)
         self._stack = contextlib.ExitStack()
-
-    #: What the sandbox's runner seeds ``random`` with before it loads the file (the sessions'
-    #: ``options["seed"]``, 0 unless given): a reference that draws from ``random`` gets the
-    #: same numbers here, whatever this process drew before it.
-    seed = 0
 
     def __enter__(self):
         self._stack.enter_context(_restored_import_state(self.root))
@@ -157,6 +157,9 @@ class TrustedSteps(_Trusted):
         self._steppers: list = []
 
     def start(self) -> None:
+        """Load the controller file (one stepper per scenario), as the child does; a file that
+        does not load is :class:`~wblab.grade.sandbox.verdict.SubmissionFailed`, as in the
+        sandbox."""
         from wblab.grade.sandbox import child_adapters as A
 
         if self.kind == "mathscript":
@@ -166,6 +169,8 @@ class TrustedSteps(_Trusted):
         self._steppers = self._start(load)
 
     def step(self, obs: Sequence[Sequence[float]], active: Sequence[bool]) -> list:
+        """One loop period of every active scenario: its PWM command, or None for a scenario
+        that is not active or has failed (why is in :attr:`failures`, worded as the child's)."""
         from wblab.grade.sandbox import child_adapters as A
         from wblab.grade.sandbox import protocol as P
         from wblab.grade.sandbox.runner import attempt
@@ -204,12 +209,15 @@ class TrustedFunctions(_Trusted):
         self._calls: list = []
 
     def start(self) -> None:
+        """Load the file's functions for the conventions, as the child does."""
         from wblab.grade.sandbox import child_functions as F
 
         self._calls = self._start(lambda: F.load_functions(self.root, self.entry, self.params,
                                                            self.conventions))
 
     def call(self, convention: str, rows: Sequence[Sequence[float]], what: str = ""):
+        """The function of ``convention`` at each row, stopping at the first failure, returned as
+        :class:`~wblab.grade.sandbox.functions.FunctionSession` returns it."""
         from wblab.grade.sandbox import child_adapters as A
         from wblab.grade.sandbox import protocol as P
         from wblab.grade.sandbox.functions import batch_result

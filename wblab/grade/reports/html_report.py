@@ -37,11 +37,12 @@ from typing import Any, Sequence
 from urllib.parse import quote
 
 from wblab.grade.reports.atomic import atomic_write_text
-from wblab.grade.reports.class_stats import NOT_SCORED_NOTE, check_status, new_shape_groups
-from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number
-from wblab.grade.reports.sanitize import points_text
-from wblab.grade.reports.student_report import bound_cell, measured_cell
-from wblab.grade.results import CheckResult, GradeRun, StudentResult
+from wblab.grade.reports.check_text import bound_cell, measured_cell
+from wblab.grade.reports.class_stats import (NOT_SCORED_NOTE, new_shape_groups, rate_text,
+                                             statistics_markdown)
+from wblab.grade.reports.sanitize import clean_text, fmt_number, points_text
+from wblab.grade.reports.student_report import is_visible, pictured, png_names, student_dir
+from wblab.grade.results import CheckResult, GradeRun, StudentResult, check_status
 
 INDEX = "index.html"
 MAX_PNG = 20 * 1024 * 1024  # a picture larger than this is not embedded (it is not ours)
@@ -148,10 +149,6 @@ def _page(title: str, body: str, *, script: str = "") -> str:
             + (f"<script>{script}</script>\n" if script else "") + "</body>\n</html>\n")
 
 
-def _visible(c: CheckResult, show_hidden: bool) -> bool:
-    return show_hidden or c.visibility != "hidden"
-
-
 def _result_cell(c: CheckResult) -> tuple[str, str]:
     """(css class, text) of a check's result: passed, failed, or not scored."""
     status = check_status(c)
@@ -160,25 +157,9 @@ def _result_cell(c: CheckResult) -> tuple[str, str]:
 
 # The student's page -----------------------------------------------------------------------------
 
-def scenario_order(student: StudentResult, trajectories: dict) -> list[str]:
-    """The scenarios of the student's pictures, in the order the student report draws them
-    (its public ``scenario_order`` once it has one, else the private name it has now)."""
-    from wblab.grade.reports import student_report as sr
-
-    order = getattr(sr, "scenario_order", None) or getattr(sr, "_scenario_order", None)
-    if order is not None:
-        return list(order(student, trajectories))
-    # Neither name (the module changed again): its documented rule, rubric order then by name.
-    # A picture named otherwise is simply not found and not embedded, never a wrong one.
-    first = list(dict.fromkeys(c.scenario for c in student.checks if c.scenario in trajectories))
-    return first + sorted(set(trajectories) - set(first))
-
-
 def student_pictures(folder: Path, scenarios: Sequence[str]) -> list[tuple[str, bytes]]:
     """(scenario, PNG bytes) for each scenario whose picture is in ``folder``, in order. A
     missing or unreadable file (a scenario that did not fly) is left out, never guessed."""
-    from wblab.grade.reports.student_report import png_names
-
     out = []
     for scen, name in png_names(list(scenarios)).items():
         path = folder / name
@@ -213,7 +194,7 @@ def student_html(student: StudentResult, pictures: Sequence[tuple[str, bytes]] =
         parts.append("<p><strong>The grader failed on this submission (not the student's fault).</strong></p>\n")
     rows = []
     for c in student.checks:
-        if _visible(c, show_hidden):
+        if is_visible(c, show_hidden):
             cls, text = _result_cell(c)
             rows.append(f"<tr><td>{_h(c.scenario, 300)}</td><td>{_h(c.name, 300)}</td>"
                         f"<td class=\"{cls}\">{text}</td>"
@@ -247,8 +228,6 @@ def write_student_page(out_dir: Path | str, student: StudentResult, scenarios: S
                        show_hidden: bool = False) -> Path:
     """Write ``<out_dir>/<safe id>/index.html`` beside the PNGs the student report wrote for
     ``scenarios`` (embedded from there); returns its path."""
-    from wblab.grade.reports.student_report import pictured, student_dir
-
     folder = student_dir(out_dir, student.id)
     page = folder / INDEX
     # Names over every scenario, as the student report gives them; embedded, only the pictures
@@ -304,8 +283,6 @@ def histogram_svg(scores: Sequence[float], max_score: float, bins: int = 10) -> 
 def student_href(student_id: str) -> str:
     """The relative URL of a student's page from the class index: their folder (as
     :func:`student_dir` names it) percent-encoded, then ``index.html``."""
-    from wblab.grade.reports.student_report import student_dir
-
     return quote(student_dir(".", student_id).name, safe="") + "/" + INDEX
 
 
@@ -340,7 +317,6 @@ def class_html(run: GradeRun, stats: dict[str, Any], pages: set[str] | None = No
              + f"; rubric <code>{_h(run.rubric_path, 300)}</code>; wblab {_h(run.wblab_version, 40)}."
              "</p>\n<p class=\"note\">For staff: this page shows every student and every check, "
              "hidden ones included. Each student's own page (linked) shows only what they may see.</p>\n"]
-    # The class table.
     head = ["<th data-type=\"text\">Student</th>", "<th data-type=\"number\" class=\"num\">Score</th>",
             "<th data-type=\"text\">Verdict</th>"]
     head += [f"<th data-type=\"number\" class=\"num\">{_h(name, 200)}<br><small>{_h(scen, 200)}</small></th>"
@@ -396,7 +372,7 @@ def statistics_html(stats: dict[str, Any], scores: Sequence[float] = ()) -> str:
                  "<th class=\"num\">Passed</th><th class=\"num\">Failed</th><th class=\"num\">Not scored</th>"
                  "<th class=\"num\">Pass rate</th></tr></thead>\n<tbody>\n")
     for r in stats["checks"]:
-        rate = "—" if r["pass_rate"] is None else f"{100 * r['pass_rate']:.0f} %"
+        rate = rate_text(r["pass_rate"])
         parts.append(f"<tr><td>{_h(r['scenario'], 300)}</td><td>{_h(r['name'], 300)}</td>"
                      f"<td class=\"num\">{r['passed']}</td><td class=\"num\">{r['failed']}</td>"
                      f"<td class=\"num\">{r['not_scored']}</td><td class=\"num\">{rate}</td></tr>\n")
@@ -438,10 +414,6 @@ def _class_file(out: Path, name: str) -> Path:
 def write_class_report(out_dir: Path | str, run: GradeRun, stats: dict[str, Any]) -> Path:
     """Write ``<out_dir>/index.html`` and ``<out_dir>/summary.md`` (the class statistics) for
     staff; returns the index's path."""
-    from wblab.grade.reports.class_stats import statistics_markdown
-
-    from wblab.grade.reports.student_report import student_dir
-
     out = Path(out_dir)
     index = _class_file(out, INDEX)
     # A student whose report failed (the grader's fault) has no page: no dead link to it.

@@ -4,7 +4,7 @@ summary of the checks, for the student or the TA who reads their grade.
 ``out_dir/<safe id>/`` holds
 
 * ``<safe scenario>.png``: the scenario as flown, drawn by
-  :mod:`wblab.grade.reports.report_plots` (:func:`scenario_figure` builds the Figure,
+  :mod:`wblab.grade.reports.report_plots` (its :func:`scenario_figure` builds the Figure,
   :func:`scenario_png` renders it): every scored signal (the angles against their references,
   a PWM panel with the limits 0 and 100, a force panel against F_e), each visible check's bound
   shaded where it applies and its measured value and result (passed, FAILED, not scored) written
@@ -23,21 +23,17 @@ Student ids (folder names) and scenario names become file names through
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
-from wblab.grade.reports.report_plots import (check_status, metric_unit, scenario_figure, scenario_png,
-                                             with_unit)
-from wblab.grade.reports.sanitize import clean_text, finite_or_none, fmt_number, points_text, safe_filename
+from wblab.grade.reports.check_text import bound_cell, measured_cell, status_label
+from wblab.grade.reports.report_plots import scenario_png
+from wblab.grade.reports.sanitize import markdown_text, points_text, safe_filename
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
-MAX_CELL = 300
-
-__all__ = ["MAX_CELL", "bound_cell", "measured_cell", "md", "metric_unit", "pictured", "png_names",
-           "points_text", "scenario_figure", "scenario_order", "scenario_png", "student_dir",
-           "summary_markdown", "write_student_report"]
+__all__ = ["is_visible", "pictured", "png_names", "scenario_order", "student_dir", "summary_markdown",
+           "write_student_report"]
 
 
 def student_dir(out_dir: Path | str, student_id: str) -> Path:
@@ -45,7 +41,9 @@ def student_dir(out_dir: Path | str, student_id: str) -> Path:
     return Path(out_dir) / safe_filename(student_id)
 
 
-def _visible(c: CheckResult, show_hidden: bool) -> bool:
+def is_visible(c: CheckResult, show_hidden: bool = False) -> bool:
+    """Whether a check's result may be shown: always on a staff copy (``show_hidden``), else
+    unless its visibility is ``hidden`` (summary.md, the pictures and index.html alike)."""
     return show_hidden or c.visibility != "hidden"
 
 
@@ -66,7 +64,7 @@ def pictured(student: StudentResult, scenarios: list[str], show_hidden: bool = F
     out = []
     for scen in scenarios:
         checks = [c for c in student.checks if c.scenario == scen]
-        if not checks or any(_visible(c, False) for c in checks):
+        if not checks or any(is_visible(c, False) for c in checks):
             out.append(scen)
     return out
 
@@ -86,43 +84,7 @@ def png_names(scenarios: list[str]) -> dict[str, str]:
 
 # Summary ----------------------------------------------------------------------------------------
 
-_MD_SPECIAL = re.compile(r"([\\`*_\[\]<>|~&#!$])")
-
-
-def md(text: object, limit: int = MAX_CELL) -> str:
-    """Text safe inside a markdown table cell or heading: one line, markdown and HTML
-    metacharacters backslash-escaped (CommonMark allows it for any ASCII punctuation)."""
-    return _MD_SPECIAL.sub(r"\\\1", clean_text(text, limit))
-
-
-def _relative(metric: str) -> str:
-    """" (relative error)" for the metrics of labs 1–4, which measure the largest relative error
-    of what the student's function or answer gave (" (relative drift)" for energy), else "": a
-    bare "2" beside a wrong F_e reads as the student's F_e."""
-    from wblab.grade.models.schema import MODEL_METRICS
-
-    if metric not in MODEL_METRICS:
-        return ""
-    return " (relative drift)" if metric == "energy" else " (relative error)"
-
-
-def measured_cell(c: CheckResult) -> str:
-    """The Measured cell: the value with its unit, or "—" when nothing was measured."""
-    v = finite_or_none(c.measured)
-    return "—" if v is None else with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
-
-
-def bound_cell(c: CheckResult) -> str:
-    """The Bound cell: the comparison and the bound with its unit (``≤ 1 s``, ``≥ 0.6``)."""
-    from wblab.grade.rubric import METRICS
-
-    if c.metric == "pwm_limits":
-        return "within [0, 100] PWM"
-    v = finite_or_none(c.bound)
-    if v is None:
-        return "—"
-    op = {"max": "≤ ", "min": "≥ "}.get(METRICS.get(c.metric, ("max",))[0] or "", "")
-    return op + with_unit(v, metric_unit(c.metric), 4) + _relative(c.metric)
+md = markdown_text  # the name the summary's many cells read best with
 
 
 def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
@@ -140,8 +102,8 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
     lines += ["| Scenario | Check | Result | Measured | Bound | Points |",
               "|---|---|---|---|---|---|"]
     for c in student.checks:
-        if _visible(c, show_hidden):
-            status = check_status(c)
+        if is_visible(c, show_hidden):
+            status = status_label(c)
             result = "**failed**" if status == "FAILED" else status
             measured, bound = measured_cell(c), bound_cell(c)
             cells = [result, md(measured), md(bound),
@@ -149,7 +111,7 @@ def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
         else:
             cells = ["hidden", "hidden", "hidden", f"hidden / {points_text(c.max_score)}"]
         lines.append(f"| {md(c.scenario)} | {md(c.name)} | " + " | ".join(cells) + " |")
-    visible = [c for c in student.checks if _visible(c, show_hidden)]
+    visible = [c for c in student.checks if is_visible(c, show_hidden)]
     if visible:
         lines += ["", "## Messages", ""]
         lines += [f"- {md(c.scenario)} / {md(c.name)}: {md(c.message, 1000)}" for c in visible]
@@ -190,7 +152,7 @@ def write_student_report(out_dir: Path | str, student: StudentResult,
         # the student's pages, where index.html would embed it.
         (folder / names[scen]).unlink(missing_ok=True)
     for scen in drawn:
-        checks = [c for c in student.checks if c.scenario == scen and _visible(c, show_hidden)]
+        checks = [c for c in student.checks if c.scenario == scen and is_visible(c, show_hidden)]
         title = f"{student.id}: {scen}"
         png = scenario_png(trajectories[scen], checks, title, verdict=student.verdict,
                            message=student.message)
