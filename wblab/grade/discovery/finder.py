@@ -191,12 +191,6 @@ def defines_target(source: bytes, target: Target) -> bool | None:
     return None if defined is None else bool(set(defined) & target.names)
 
 
-def defines_controller(source: bytes) -> bool | None:
-    """True if the module defines ``class Controller`` at its top level, False if not, None if it
-    does not parse."""
-    return defines_target(source, TARGETS["controller"])
-
-
 @dataclass
 class _Scan:
     defining: list[Listed] = field(default_factory=list)   # .py defining class Controller
