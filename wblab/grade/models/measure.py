@@ -19,7 +19,7 @@ from wblab.grade.checks import credit
 from wblab.grade.models import reference as ref
 from wblab.grade.models.schema import INPUTS, MODEL_METRICS, ModelCheck, SampleSet
 from wblab.grade.results import CheckResult
-from wblab.params import Params
+from wblab.params import PWM_MAX, Params
 
 _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ", "phi_dot": "φ̇", "theta_dot": "θ̇", "psi_dot": "ψ̇",
            "force": "F", "torque": "τ", "u_l": "u_l", "u_r": "u_r"}
@@ -97,13 +97,10 @@ def row_errors(model: str, p: Params, scen: SampleSet, student: np.ndarray,
     Scored on q̈ instead, one wrong term of the pitch row would fail the yaw check too, through
     M's coupling. Lab 2 has no pitch row (θ̈ = 0): its θ̈ is compared as it is, in rad/s²."""
     from wblab.grade.models import terms
+    from wblab.grade.models.diagnose_dynamics import Dynamics, motor_forces
 
     states, inputs = scen.rows[:, :6], scen.rows[:, 6:8]
-    if model == "full":
-        u = np.clip(inputs, 0.0, 100.0)  # the motors, as the reference applies them
-        f_l, f_r = p.km * u[:, 0], p.km * u[:, 1]
-    else:
-        f_l, f_r = ref.split_force_torque(inputs[:, 0], inputs[:, 1], p)
+    f_l, f_r = motor_forces(Dynamics(model), model, p, inputs)  # as the reference applies them
     v = terms.Vars.of(states, f_l, f_r, p)
     m = terms.mass(model, states, v, p)
     delta = np.abs(np.einsum("nij,nj->ni", m, student[:, 3:6] - reference[:, 3:6]))
@@ -118,9 +115,9 @@ def row_errors(model: str, p: Params, scen: SampleSet, student: np.ndarray,
 
 
 def clipped_rows(scen: SampleSet) -> np.ndarray:
-    """The scenario's rows with both PWM commands limited to [0, 100] (Lab 3 item 4)."""
+    """The scenario's rows with both PWM commands limited to [0, PWM_MAX] (Lab 3 item 4)."""
     rows = scen.rows.copy()
-    rows[:, 6:8] = np.clip(rows[:, 6:8], 0.0, 100.0)
+    rows[:, 6:8] = np.clip(rows[:, 6:8], 0.0, PWM_MAX)
     return rows
 
 
