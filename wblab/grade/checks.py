@@ -139,11 +139,16 @@ def _fmt(v: float, unit: str) -> str:
     return f"{v:.3g}{(' ' + unit) if unit and unit not in ('%', '°') else unit}"
 
 
+def result_fields(check) -> dict:
+    """What a :class:`CheckResult` copies from the check it scores, whatever the rubric's kind."""
+    return dict(name=check.name, scenario=check.scenario, max_score=check.points, bound=check.bound,
+                visibility=check.visibility, metric=check.metric, signal=check.signal)
+
+
 def unscored(check, why: str) -> CheckResult:
     """A check of any rubric kind that could not be scored, and why (0 points)."""
-    return CheckResult(name=check.name, scenario=check.scenario, score=0.0, max_score=check.points,
-                       passed=False, measured=None, bound=check.bound, message=f"{NOT_SCORED}: {why}",
-                       visibility=check.visibility, metric=check.metric, signal=check.signal)
+    return CheckResult(score=0.0, passed=False, measured=None, message=f"{NOT_SCORED}: {why}",
+                       **result_fields(check))
 
 
 def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
@@ -155,9 +160,7 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
     returned NaN/Inf (what ended it).
     """
     _, unit, _, phrase = METRICS[check.metric]
-    base = dict(name=check.name, scenario=check.scenario, max_score=check.points,
-                bound=check.bound, visibility=check.visibility, metric=check.metric,
-                signal=check.signal)
+    base = result_fields(check)
     if check.metric == "finite":
         if nonfinite:
             return CheckResult(score=0.0, passed=False, measured=None,

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from wblab.grade.checks import apply_requirements, unscored
+from wblab.grade.checks import apply_requirements, result_fields, unscored
 from wblab.grade.models import calls, measure
 from wblab.grade.models import reference as ref
 from wblab.grade.models.schema import MODEL_METRICS, AnswerSet, SampleSet
@@ -156,8 +156,7 @@ def _answers_results(sub, rubric) -> tuple[list[CheckResult], list[tuple[str, st
     missing = [k for k in dict.fromkeys(keys) if k not in given.values]
     results = []
     for c in rubric.checks:
-        base = dict(name=c.name, scenario=c.scenario, max_score=c.points, bound=c.bound,
-                    visibility=c.visibility, metric=c.metric, signal=c.signal)
+        base = result_fields(c)
         if c.key in given.problems:
             results.append(CheckResult(score=0.0, passed=False, measured=None,
                                        message=given.problems[c.key], **base))

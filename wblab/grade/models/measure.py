@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wblab.grade.checks import credit
+from wblab.grade.checks import credit, result_fields
 from wblab.grade.models import reference as ref
 from wblab.grade.models.schema import INPUTS, MODEL_METRICS, ModelCheck, SampleSet
 from wblab.grade.results import CheckResult
@@ -160,8 +160,7 @@ def score(check: ModelCheck, measured: Measured, *, at: str = "", calls: int = 0
     phrase = MODEL_METRICS[check.metric][1]
     if check.metric == "key_points" and check.point:
         phrase = f"key point {check.point}"
-    base = dict(name=check.name, scenario=check.scenario, max_score=check.points, bound=check.bound,
-                visibility=check.visibility, metric=check.metric, signal=check.signal)
+    base = result_fields(check)
     what = "relative drift" if check.metric == "energy" else "largest relative error"
     if measured.value is None or not math.isfinite(measured.value):
         return CheckResult(score=0.0, passed=False, measured=None,
