@@ -59,6 +59,7 @@ points = 10
     ("samples = 3000", "roll", "", "scenario[0].samples: expected an integer 0–2000"),
     ("", "rotation", "", "check[0].metric: expected one of rates, roll, pitch, yaw, accelerations, clipping, energy"),
     ("", "roll", 'point = "head"', "check[0].point: only key_points checks name a point"),
+    ("", "roll", "requires = 3", "check[0].requires: expected a list of check names of the same scenario"),
     ("pwm = 0\nphi = [-1, 1]\ntheta=[-1,1]\npsi=[-1,1]\nphi_dot=[-1,1]\ntheta_dot=[-1,1]\npsi_dot=[-1,1]\nsamples = 0\ncorners = false",
      "roll", "", "scenario[0].samples: no samples and no corners"),
 ])

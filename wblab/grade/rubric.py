@@ -59,8 +59,8 @@ from typing import Any
 from wblab.errors import WblabError
 from wblab.grade.models.schema import MODEL_KINDS, parse_model_rubric
 from wblab.grade.results import VISIBILITIES
-from wblab.grade.rubric_fields import (Where, named_scenarios, no_unknown, number, params_file, string,
-                                      table, unique_checks)
+from wblab.grade.rubric_fields import (Where, named_scenarios, no_unknown, number, params_file, requires,
+                                      string, table, unique_checks)
 from wblab.params import APPENDIX_A, Params, read_toml
 from wblab.signals import Signal, parse_signal
 
@@ -308,13 +308,9 @@ def _check(w: Where, i: int, t: Any, scenarios: dict[str, Scenario]) -> Check:
         at = number(w, f"{key}.at", at, min_value=0)
         if at > sc.duration:
             raise w.err(f"{key}.at", f"expected a time within the {sc.duration:g} s scenario")
-    requires = t.get("requires", [])
-    if isinstance(requires, str):
-        requires = [requires]
-    if not isinstance(requires, list) or not all(isinstance(r, str) for r in requires):
-        raise w.err(f"{key}.requires", "expected a list of check names of the same scenario")
+    needs = requires(w, f"{key}.requires", t.get("requires", []))
     return Check(name, scen, metric, signal, points, bound, edge, partial, vis, window, at,
-                 tuple(requires))
+                 needs)
 
 
 def _shown_with(needed: str, shown: str) -> bool:

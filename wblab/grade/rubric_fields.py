@@ -54,6 +54,15 @@ def no_unknown(w: Where, key: str, table: dict, allowed: set[str]) -> None:
                     f"unknown key; expected one of {', '.join(sorted(allowed))}")
 
 
+def requires(w: Where, key: str, v: Any) -> tuple[str, ...]:
+    """A check's ``requires``: one check name or a list of them (of the same scenario)."""
+    if isinstance(v, str):
+        v = [v]
+    if not isinstance(v, list) or not all(isinstance(r, str) for r in v):
+        raise w.err(key, "expected a list of check names of the same scenario")
+    return tuple(v)
+
+
 def params_file(w: Where, key: str, v: Any) -> Params:
     rel = string(w, key, v)
     target = (w.path.parent / rel).resolve()

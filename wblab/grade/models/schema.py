@@ -47,7 +47,8 @@ import numpy as np
 from wblab.grade.models.reference import KEY_POINTS
 from wblab.grade.models.sampling import MAX_CORNER_AXES, draw, sample_seed
 from wblab.grade.results import VISIBILITIES
-from wblab.grade.rubric_fields import Where, named_scenarios, no_unknown, number, string, table, unique_checks
+from wblab.grade.rubric_fields import (Where, named_scenarios, no_unknown, number, requires, string, table,
+                                      unique_checks)
 from wblab.params import Params
 
 MODEL_KINDS = ("kinematics", "dynamics", "answers")
@@ -258,12 +259,8 @@ def _model_check(w: Where, i: int, t, kind: str, scenarios: dict, answers_name: 
     if partial is not None:
         partial = number(w, f"{key}.partial", partial, positive=True)
     vis = string(w, f"{key}.visibility", t.get("visibility", "visible"), VISIBILITIES)
-    requires = t.get("requires", [])
-    if isinstance(requires, str):
-        requires = [requires]
-    if not isinstance(requires, list) or not all(isinstance(r, str) for r in requires):
-        raise w.err(f"{key}.requires", "expected a list of check names of the same scenario")
-    return ModelCheck(name, scen, metric, signal, points, bound, partial, vis, tuple(requires),
+    needs = requires(w, f"{key}.requires", t.get("requires", []))
+    return ModelCheck(name, scen, metric, signal, points, bound, partial, vis, needs,
                       point, answer)
 
 
