@@ -276,6 +276,37 @@ def test_the_energy_drift_the_grader_prints_is_scipys(graded):
     assert alice["measured"] < 1e-6 and worst > 1e-3
 
 
+def test_the_rotation_error_the_grader_prints_is_numpys(graded):
+    """Bob rotates yaw first (Rx Ry Rz): the largest relative error Lab 1's rotation check prints,
+    and the pose it names, recomputed with numpy from the guide's R = Rz(ψ)Ry(θ)Rx(φ) at the
+    rubric's own samples, relative to the largest body point."""
+    import math
+
+    import numpy as np
+
+    from wblab.grade.rubric import load_rubric
+    from wblab.rubrics import resolve
+
+    def R(phi, theta, psi):
+        cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                                  math.cos(psi), math.sin(psi))
+        rz = np.array([[cp, -sp, 0], [sp, cp, 0], [0, 0, 1]])
+        ry = np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
+        rx = np.array([[1, 0, 0], [0, cf, -sf], [0, sf, cf]])
+        return rz @ ry @ rx
+
+    bob = _load(CLASS / "bob_underdamped" / "lab1" / "kinematics.py")
+    scen = load_rubric(resolve("lab1")).scenario("random poses")
+    pts = np.asarray(scen.points, dtype=float)
+    err = np.array([np.max(np.abs(np.asarray(bob.rotate(pts.copy(), *a)) - R(*a) @ pts))
+                    for a in scen.rows[:, :3]]) / np.max(np.linalg.norm(pts, axis=0))
+    message = _failed(graded["lab1"]["bob_underdamped"])["rotation R = Rz(ψ)Ry(θ)Rx(φ)"]
+    printed = float(message.split("largest relative error ")[1].split()[0])
+    assert printed == pytest.approx(err.max(), rel=2e-3)  # printed to 3 digits
+    phi, theta, psi = np.degrees(scen.rows[int(np.argmax(err)), :3])
+    assert f"(φ, θ, ψ) = ({phi:.4g}°, {theta:.4g}°, {psi:.4g}°)" in message
+
+
 def test_the_key_point_distance_animate_prints_is_numpys(tmp_path):
     """Carol converts radians to radians again: her points are the guide's rotation at the angles
     × π/180, computed here with numpy from the guide's matrices."""
