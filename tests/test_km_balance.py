@@ -105,7 +105,8 @@ def test_existing_file_is_kept_unless_force(tmp_path):
     assert load_params(out).km == pytest.approx(km_from_balance(Params(), 50, 50))
 
 
-def test_dash_prints_the_file_and_nothing_else(tmp_path):
+def test_dash_prints_the_file_and_nothing_else(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where a default params.toml would land: the check below sees it
     r = run("params", "--km-from-pwm", "50,50", "-o", "-")
     assert r.exit_code == 0
     assert tomllib.loads(r.stdout)["km"] == km_from_balance(Params(), 50, 50)
