@@ -166,5 +166,6 @@ def test_the_batched_locus_is_np_roots_bit_for_bit(b, kp, kd, gains):
 
     pd = LoopDesign("pitch", b, kp, kd)
     rows = closed_loop_poles(pd, gains)
+    assert len(rows) == len(gains)
     for k, row in zip(gains, rows):
         assert np.array_equal(row, np.roots([1.0, b * kd, b * kp, b * k]))
