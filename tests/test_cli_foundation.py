@@ -236,12 +236,15 @@ def test_simulate_flies_the_machine_every_rubric_flies(tmp_path):
     from wblab.params import MACHINE_STOPS_DEG
 
     lo, hi = MACHINE_STOPS_DEG["theta"]
+    flown = 0
     for path in sorted((Path(__file__).resolve().parents[1] / "rubrics").glob("*.toml")):
         rubric = load_rubric(path)
         if rubric.grades_models:  # labs 1–4 call functions at sampled inputs: nothing flies
             continue
         for s in rubric.scenarios:
             assert s.plant.stop_theta == pytest.approx((math.radians(lo), math.radians(hi))), path
+            flown += 1
+    assert flown, "no bundled rubric flies a scenario: the check above checked nothing"
     fall = ("simulate", "--controller", "none", "--theta-ref", "step:20@1", "--duration", "3", "--json")
     j = json.loads(run(*fall).stdout)
     assert j["final_deg"][1] == pytest.approx(lo, abs=1e-9)
