@@ -16,16 +16,16 @@ import typer
 from wblab import __version__
 from wblab.cli.common import STATE
 
-# The order of `wblab --help`: the labs' order, then grading.
-MODULES = ("animate_cmd", "params_cmd", "simulate_cmd", "linearize_cmd", "answers_cmd", "design_cmd",
-           "export_cmd", "grade_cmd", "rubrics_cmd", "autograder_cmd", "check_cmd")
-
 # Each top-level command, and the module that registers it (tests/test_cli_foundation.py checks
-# this against what the modules really register).
+# this against what the modules really register), in the order of `wblab --help`: the labs'
+# order, then grading.
 COMMAND_MODULE = {"animate": "animate_cmd", "fly": "animate_cmd", "params": "params_cmd",
                   "simulate": "simulate_cmd", "linearize": "linearize_cmd", "answers": "answers_cmd",
                   "design": "design_cmd", "export": "export_cmd", "grade": "grade_cmd",
                   "rubrics": "rubrics_cmd", "autograder": "autograder_cmd", "check": "check_cmd"}
+
+# The modules, each once, in that order.
+MODULES = tuple(dict.fromkeys(COMMAND_MODULE.values()))
 
 # The root's own flags, which may come before the command (none takes a value).
 _ROOT_FLAGS = ("--debug",)
