@@ -196,7 +196,7 @@ def test_the_exception_time_is_marked_where_the_flight_stopped(lab6):
         (line,) = _vertical_lines(ax)
         assert line.get_xdata()[0] == pytest.approx(stopped)
     assert any(s.startswith("exception at t = ") for s in _labels(fig.axes[0]))
-    assert all(c.message.startswith(NOT_SCORED) for c in checks)
+    assert checks and all(c.message.startswith(NOT_SCORED) for c in checks)
     assert all("FAILED" not in s for s in _texts(fig))
     _close(fig)
 
