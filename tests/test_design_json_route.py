@@ -89,3 +89,18 @@ def test_each_integrator_is_python_controls():
         info, dt = _step_info(cl, 3.0 * j[f"settling_pid_{s}"])
         assert info["Overshoot"] == pytest.approx(j[f"overshoot_pid_{s}"], abs=1e-4)
         assert info["SettlingTime"] == pytest.approx(j[f"settling_pid_{s}"], abs=2 * dt)
+
+
+def test_the_printed_pole_rates_of_a_large_ki_are_python_controls():
+    """k_I,ψ = 1.55 moves the integrator's real pole past the PD pair: the table prints both the
+    real pole and the slower pair's decay rate, each of which must be python-control's."""
+    ki = 1.55
+    j = _design("pid", "--ki-psi", str(ki))
+    poles = control.poles(_pd_loop(j["b_psi"], j["kp_psi"], j["kd_psi"], ki))
+    real = [p.real for p in poles if abs(p.imag) < 1e-12]
+    pair = [p.real for p in poles if abs(p.imag) >= 1e-12]
+    assert len(real) == 1 and len(pair) == 2 and max(pair) > real[0]
+    out = " ".join(run("design", "pid", "--ki-psi", str(ki)).stdout.split())
+    yaw = out[out.index("yaw: k_I"):]
+    assert f"real pole {real[0]:.4g} s⁻¹" in yaw, yaw
+    assert f"the complex pair decays slower, at {max(pair):.4g} s⁻¹" in yaw, yaw
