@@ -234,9 +234,10 @@ def pid(
             settle = "never" if st.settling_time is None else f"{st.settling_time:.3g} s"
             # slow_pole is the real pole nearest the origin; a large k_I moves it past the PD
             # pair, which then decays slower: do not call it the slowest there
-            slowest = st.slow_pole >= max(z.real for z in integ.poles) - 1e-12 * abs(st.slow_pole)
+            decay = max(z.real for z in integ.poles)  # the slowest pole's rate, whichever it is
+            slowest = st.slow_pole >= decay - 1e-12 * abs(st.slow_pole)
             tail = ("slowest pole", ": the integrator's tail") if slowest else (
-                "real pole", f"; the complex pair decays slower, at {max(z.real for z in integ.poles):.4g} s⁻¹")
+                "real pole", f"; the complex pair decays slower, at {decay:.4g} s⁻¹")
             c.print(f"  {eq}'s step: overshoot {st.overshoot_pct:.4g} %, rise {st.rise_time:.3g} s, "
                     f"2 % settling {settle}; {tail[0]} {st.slow_pole:.4g} s⁻¹ (time constant "
                     f"{st.slow_time_constant:.3g} s{tail[1]})")
