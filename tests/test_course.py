@@ -51,11 +51,11 @@ def _pairs():
     import os
     import tomllib
 
+    from wblab.course import solution_pairs
+
     out = []
     for lab in sorted((ROOT / "labs").glob("*/lab.toml")):
-        meta = tomllib.loads(lab.read_text())
-        pairs = ([{"rubric": meta["rubric"], "solution": meta["solution"]}] if "rubric" in meta else [])
-        for pair in pairs + meta.get("graded", []):
+        for pair in solution_pairs(tomllib.loads(lab.read_text())):
             out.append((Path(os.path.normpath(lab.parent / pair["rubric"])), lab.parent / pair["solution"]))
     return out
 

@@ -17,11 +17,11 @@ TIMING = ("id", "execution_time", "cpu_seconds")  # what the machine measured, n
 
 def _reference(rubric: str) -> Path:
     """The reference solution a lab's lab.toml names for this rubric."""
+    from wblab.course import solution_pairs
     from wblab.params import read_toml
 
     for lab in sorted((ROOT / "labs").glob("*/lab.toml")):
-        t = read_toml(lab)
-        for pair in [t, *t.get("graded", [])]:  # a lab may grade several files ([[graded]])
+        for pair in solution_pairs(read_toml(lab)):  # a lab may grade several files ([[graded]])
             if Path(pair.get("rubric", "")).name == rubric:
                 return (lab.parent / pair["solution"]).resolve()
     raise AssertionError(rubric)

@@ -148,16 +148,22 @@ def check_lab(lab_file: Path, report: CheckReport, isolation: str = IN_PROCESS) 
         line = f"{lab_file}: {name} = {value:g} (wblab computes {got:.6g})"
         (report.passed if math.isclose(got, value, abs_tol=tol) else report.problems).append(
             line if math.isclose(got, value, abs_tol=tol) else line + f", off by more than {tol:g}")
-    pairs = [{k: meta[k] for k in ("rubric", "solution") if k in meta}] if (
-        "rubric" in meta or "solution" in meta) else []
     graded = meta.get("graded", [])
     if not isinstance(graded, list) or not all(isinstance(g, dict) for g in graded):
         report.problems.append(f"{lab_file}: graded: expected [[graded]] tables (rubric, solution)")
         return
-    for pair in pairs + graded:
+    for pair in solution_pairs(meta):
         _check_solution(lab_file, pair, report, isolation)
     if page and not (base / page).is_file():
         report.problems.append(f"{lab_file}: page {page} not found")
+
+
+def solution_pairs(meta: dict) -> list[dict]:
+    """The rubric/solution pairs a ``lab.toml`` (read as ``meta``) grades, as written (paths
+    relative to it): its top-level pair, if it gives either key, then each ``[[graded]]``."""
+    top = [{k: meta[k] for k in ("rubric", "solution") if k in meta}] if (
+        "rubric" in meta or "solution" in meta) else []
+    return top + list(meta.get("graded", []))
 
 
 def _check_solution(lab_file: Path, pair: dict, report: CheckReport, isolation: str) -> None:
