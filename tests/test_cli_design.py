@@ -160,3 +160,20 @@ def test_verify_calls_an_unstable_cascade_unstable():
     rows = [ln for ln in run("design", "pid", "--ki-psi", "1.7", "--verify").stdout.splitlines()
             if ln.startswith("│") and "yaw" in ln and "step:" in ln]
     assert rows and all(ln.count("unstable") == 3 for ln in rows)
+
+
+@pytest.mark.parametrize("cmd", ["slc", "pid"])
+def test_a_design_imports_no_scipy_control_or_matplotlib(cmd):
+    """The design commands compute with closed forms, numpy and wblab.roots so they start fast
+    (issue 15): running one must not import scipy, python-control or matplotlib."""
+    import subprocess
+    import sys
+
+    code = (f"import sys; sys.argv = ['wblab', 'design', {cmd!r}]\n"
+            "from wblab.cli.app import main\n"
+            "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+            "print('HEAVY', sorted(m for m in ('scipy', 'control', 'matplotlib') if m in sys.modules),"
+            " file=sys.stderr)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "k_" in out.stdout  # it printed its design
+    assert "HEAVY []" in out.stderr, out.stderr
