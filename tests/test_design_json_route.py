@@ -104,3 +104,17 @@ def test_the_printed_pole_rates_of_a_large_ki_are_python_controls():
     yaw = out[out.index("yaw: k_I"):]
     assert f"real pole {real[0]:.4g} s⁻¹" in yaw, yaw
     assert f"the complex pair decays slower, at {max(pair):.4g} s⁻¹" in yaw, yaw
+
+
+def test_the_crossing_gain_in_the_json_is_python_controls():
+    """``ki_crossing_θ/ψ``, the largest k_I the design model keeps stable: python-control's closed
+    loop at that k_I has a pole on the jω axis, is stable just below it and unstable just above."""
+    j = _design("pid")
+    for s in ("theta", "psi"):
+        k = j[f"ki_crossing_{s}"]
+        b, kp, kd = j[f"b_{s}"], j[f"kp_{s}"], j[f"kd_{s}"]
+        assert k > 0
+        at = control.poles(_pd_loop(b, kp, kd, k))
+        assert np.min(np.abs(at.real)) < 1e-6 * np.max(np.abs(at))
+        assert np.max(control.poles(_pd_loop(b, kp, kd, 0.99 * k)).real) < 0
+        assert np.max(control.poles(_pd_loop(b, kp, kd, 1.01 * k)).real) > 0
