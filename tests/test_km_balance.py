@@ -7,7 +7,7 @@ import tomllib
 
 import pytest
 from cli_helpers import assert_one_line_error, run
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from wblab.dynamics import accelerations_full
@@ -29,8 +29,7 @@ def test_appendix_a_balances_at_pwm_e():
 def test_the_plant_with_that_km_holds_level_at_the_balance_pwm(u_l, u_r, m1_scale, l2_scale):
     """Independent route: the full plant (eq. 3.3) flying the computed k_m at the balance PWM has
     no pitch acceleration at level, whatever the split between the motors."""
-    if u_l + u_r < 1.0:
-        return
+    assume(u_l + u_r >= 1.0)  # a discarded example, not one that passes without checking
     base = Params().with_overrides(m1=APPENDIX_A["m1"] * m1_scale, l2=APPENDIX_A["l2"] * l2_scale)
     km = km_from_balance(base, u_l, u_r)
     _, ddtheta, _ = accelerations_full(base, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0), km * u_l, km * u_r)
