@@ -89,3 +89,32 @@ def test_each_integrator_is_python_controls():
         info, dt = _step_info(cl, 3.0 * j[f"settling_pid_{s}"])
         assert info["Overshoot"] == pytest.approx(j[f"overshoot_pid_{s}"], abs=1e-4)
         assert info["SettlingTime"] == pytest.approx(j[f"settling_pid_{s}"], abs=2 * dt)
+
+
+def test_the_printed_pole_rates_of_a_large_ki_are_python_controls():
+    """k_I,ψ = 1.55 moves the integrator's real pole past the PD pair: the table prints both the
+    real pole and the slower pair's decay rate, each of which must be python-control's."""
+    ki = 1.55
+    j = _design("pid", "--ki-psi", str(ki))
+    poles = control.poles(_pd_loop(j["b_psi"], j["kp_psi"], j["kd_psi"], ki))
+    real = [p.real for p in poles if abs(p.imag) < 1e-12]
+    pair = [p.real for p in poles if abs(p.imag) >= 1e-12]
+    assert len(real) == 1 and len(pair) == 2 and max(pair) > real[0]
+    out = " ".join(run("design", "pid", "--ki-psi", str(ki)).stdout.split())
+    yaw = out[out.index("yaw: k_I"):]
+    assert f"real pole {real[0]:.4g} s⁻¹" in yaw, yaw
+    assert f"the complex pair decays slower, at {max(pair):.4g} s⁻¹" in yaw, yaw
+
+
+def test_the_crossing_gain_in_the_json_is_python_controls():
+    """``ki_crossing_θ/ψ``, the largest k_I the design model keeps stable: python-control's closed
+    loop at that k_I has a pole on the jω axis, is stable just below it and unstable just above."""
+    j = _design("pid")
+    for s in ("theta", "psi"):
+        k = j[f"ki_crossing_{s}"]
+        b, kp, kd = j[f"b_{s}"], j[f"kp_{s}"], j[f"kd_{s}"]
+        assert k > 0
+        at = control.poles(_pd_loop(b, kp, kd, k))
+        assert np.min(np.abs(at.real)) < 1e-6 * np.max(np.abs(at))
+        assert np.max(control.poles(_pd_loop(b, kp, kd, 0.99 * k)).real) < 0
+        assert np.max(control.poles(_pd_loop(b, kp, kd, 1.01 * k)).real) > 0
