@@ -61,10 +61,16 @@ def edge_steps(check: Check, scen: Scenario, traj: Trajectory) -> list[StepMetri
     """The step metrics of each edge a step check measures, as the grader reads them (overshoot,
     ζ and settling cleared on a step that never arrived)."""
     ms = edge_metrics(traj.t, traj.angle(check.signal), edges=check_edges(check, scen))
+    return [as_graded(check, m) for m in ms]
+
+
+def as_graded(check, m: StepMetrics) -> StepMetrics:
+    """An edge's step metrics as ``check`` (a rubric Check or its CheckResult: only the metric
+    is read) reads them: overshoot, ζ and settling cleared on a step that never arrived."""
     # Overshoot, damping and settling describe a step that arrived: a response that never
     # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
     # "0 % overshoot" would give a do-nothing controller the points.
-    return [shape_of_arrived_step(m) for m in ms] if check.metric in _NEEDS_ARRIVAL else ms
+    return shape_of_arrived_step(m) if check.metric in _NEEDS_ARRIVAL else m
 
 
 def _step_value(traj: Trajectory, check: Check, scen: Scenario) -> tuple[float | None, str, float | None]:

@@ -124,7 +124,8 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         except (WblabError, IndexError):
             return None
         return None
-    from wblab.metrics import shape_of_arrived_step, step_metrics
+    from wblab.grade.checks import as_graded
+    from wblab.metrics import step_metrics
 
     t, r_col = traj.t, traj.reference(c.signal)
     if r_col is None or len(t) < 2:
@@ -138,7 +139,7 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         m = step_metrics(t, traj.angle(c.signal), float(r_col[k]), t_step=edge, t_end=end)
     except WblabError:  # unusable samples: draw no marks, never crash
         return None
-    return shape_of_arrived_step(m) if c.metric in ("overshoot", "damping", "settling_time") else m
+    return as_graded(c, m)
 
 
 # Drawing one check -------------------------------------------------------------------------------
