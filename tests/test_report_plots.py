@@ -138,6 +138,25 @@ def test_the_rise_time_marks_are_step_metrics_own_points(lab6):
     _close(fig)
 
 
+def test_a_signals_edges_are_measured_once_per_picture(lab6, monkeypatch):
+    """Rise time, overshoot and settling on one signal read the same edges: the picture measures
+    them once, not once per check (each check still gets its own marks)."""
+    import wblab.metrics
+
+    calls = []
+    real = wblab.metrics.step_metrics  # edge_metrics calls it once per edge
+    monkeypatch.setattr(wblab.metrics, "step_metrics",
+                        lambda *a, **k: calls.append(1) or real(*a, **k))
+    fig, checks, _ = _figure(lab6, "alice_good", "pitch step")
+    steps = [c for c in checks if c.metric in ("rise_time", "overshoot", "damping", "settling_time",
+                                               "steady_state_error")]
+    assert len({c.signal for c in steps}) == 1 and len(steps) >= 2
+    scen = lab6["rubric"].scenarios[0]
+    assert scen.name == "pitch step"
+    assert len(calls) == len(scen.theta_ref.edges(scen.duration))
+    _close(fig)
+
+
 def test_a_check_skipped_by_requires_is_grey_and_not_scored_not_failed(lab5):
     fig, checks, _ = _figure(lab5, "dave_wrong_fe", "square wave")
     pwm = next(c for c in checks if c.metric == "pwm_limits")

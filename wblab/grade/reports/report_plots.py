@@ -100,14 +100,18 @@ class _Context:
         if self.ended is None and verdict not in ("", "ok") and "scenario_spec" not in meta:
             self.ended = message  # a trajectory built without the engine's meta
         self.plant = getattr(self.spec, "plant", None)
+        # edge_metrics of a check's edges by (signal, rubric edge): several step checks on one
+        # signal (rise, overshoot, settling) measure the same edges, computed once per picture
+        self.edge_metrics: dict = {}
 
 
 # Step metrics of the edge a check measured ------------------------------------------------------
 
 def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
-    """The StepMetrics of the edge ``c`` measured (None if there is none), by the grader's own
-    :func:`wblab.grade.checks.edge_steps` when the scenario is known; else from the reference
-    samples (the window ending where the reference next jumps, as edge_metrics ends it)."""
+    """The StepMetrics of the edge ``c`` measured (None if there is none), as the grader's own
+    :func:`wblab.grade.checks.edge_steps` reads it when the scenario is known (each signal's edges
+    measured once per picture); else from the reference samples (the window ending where the
+    reference next jumps, as edge_metrics ends it)."""
     from wblab.errors import WblabError
 
     edge = finite_or_none(c.edge_time)
@@ -115,14 +119,19 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         return None
     d = ctx.defs.get(c.name)
     if ctx.spec is not None and d is not None and ctx.spec.reference(c.signal) is not None:
-        from wblab.grade.checks import edge_steps
+        from wblab.grade.checks import as_graded, check_edges
+        from wblab.metrics import edge_metrics
 
-        try:
-            for m in edge_steps(d, ctx.spec, traj):
-                if abs(m.step_time - edge) < 1e-9:
-                    return m
-        except (WblabError, IndexError):
-            return None
+        key = (d.signal, d.edge)
+        if key not in ctx.edge_metrics:
+            try:  # what checks.edge_steps measures, before as_graded
+                ctx.edge_metrics[key] = edge_metrics(traj.t, traj.angle(d.signal),
+                                                     edges=check_edges(d, ctx.spec))
+            except (WblabError, IndexError):
+                ctx.edge_metrics[key] = []
+        for m in ctx.edge_metrics[key]:
+            if abs(m.step_time - edge) < 1e-9:
+                return as_graded(d, m)
         return None
     from wblab.grade.checks import as_graded
     from wblab.metrics import step_metrics
