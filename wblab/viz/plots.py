@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from wblab.errors import WblabError
+from wblab.params import PWM_MAX
 from wblab.trajectory import ANGLE_SYMBOLS, REFERENCE_COLUMNS, Trajectory
 
 
@@ -94,7 +95,7 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
                     label=f"{sym}_c (reference)")
         ax.set_ylabel(f"{sym} (deg)")
     ax = axes[3]
-    ax.axhspan(0, 100, color="tab:green", alpha=0.08, label="PWM range [0, 100]")
+    ax.axhspan(0, PWM_MAX, color="tab:green", alpha=0.08, label=f"PWM range [0, {PWM_MAX:g}]")
     same = bool(np.allclose(traj.u[:, 0], traj.u[:, 1]))
     # u_l wide and solid, u_r thin and dashed on top: where they coincide both still show.
     ax.plot(t, traj.u[:, 0], "-", color="tab:red", lw=2.4, alpha=0.8, label="u_l applied")
