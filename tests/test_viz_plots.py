@@ -146,3 +146,29 @@ def test_a_students_own_attributes_of_those_names_are_not_taken_for_wblabs(tmp_p
     traj, _ = _fly(str(src), duration=0.2)
     assert "references" not in traj.meta and "phi_c_limit" not in traj.meta
     assert traj.signals == {}
+
+
+def test_the_model_comparison_draws_both_runs_and_their_difference(close, monkeypatch, tmp_path):
+    """simulate --dynamics's picture: each angle of both runs, and Δ = yours − reference computed
+    here with numpy on the state columns; every legend beside its panel."""
+    import wblab.viz.plots as plots
+
+    ref, _ = _fly("slc", duration=2.0, psi_ref="step:30@0.5")
+    yours, _ = _fly("slc", duration=2.0, model="simplified", psi_ref="step:30@0.5")
+    kept = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path: kept.append(fig))
+    plots.plot_comparison(ref, yours, tmp_path / "c.png", "compare")
+    (fig,) = kept
+    close(fig)
+    for ax, col, sym in zip(fig.axes[:3], (0, 1, 2), ("φ", "θ", "ψ")):
+        np.testing.assert_allclose(_line(ax, f"{sym}: reference plant").get_ydata(),
+                                   np.degrees(ref.x[:, col]))
+        np.testing.assert_allclose(_line(ax, f"{sym}: your model").get_ydata(),
+                                   np.degrees(yours.x[:, col]))
+        np.testing.assert_allclose(_line(fig.axes[3], f"Δ{sym}").get_ydata(),
+                                   np.degrees(yours.x[:, col]) - np.degrees(ref.x[:, col]), atol=1e-9)
+    assert any("ψ_c" in s for s in _labels(fig.axes[2]))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        assert ax.get_legend().get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1

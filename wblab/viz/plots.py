@@ -129,21 +129,22 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     plt = file_pyplot()
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
-    for ax, name, col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2)):
+    names = ("phi", "theta", "psi")
+    for ax, name in zip(axes[:3], names):
         sym = ANGLE_SYMBOLS[name]
-        ax.plot(ref.t, deg(ref.x[:, col]), label=f"{sym}: reference plant")
-        ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{sym}: your model")
-        if ref.reference(name) is not None and uses_reference(ref, name):
-            ax.plot(ref.t, deg(ref.reference(name)), ":", color="0.4", label=f"{sym}_c (command)")
+        ax.plot(ref.t, deg(ref.angle(name)), label=f"{sym}: reference plant")
+        ax.plot(yours.t, deg(yours.angle(name)), "--", label=f"{sym}: your model")
+        command = ref.reference(name)
+        if command is not None and uses_reference(ref, name):
+            ax.plot(ref.t, deg(command), ":", color="0.4", label=f"{sym}_c (command)")
         ax.set_ylabel(f"{sym} (deg)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     ax = axes[3]
-    for name, col in (("phi", 0), ("theta", 1), ("psi", 2)):
-        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{ANGLE_SYMBOLS[name]}")
+    for name in names:
+        ax.plot(ref.t, deg(yours.angle(name) - ref.angle(name)), label=f"Δ{ANGLE_SYMBOLS[name]}")
     ax.set_ylabel("yours − reference (deg)")
     ax.set_xlabel("t (s)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        _outside_legend(ax)
     fig.suptitle(f"{title}: {ref.meta.get('controller', '')} on the {model_title(ref)}")
     save_figure(fig, path)
