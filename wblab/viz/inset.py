@@ -36,8 +36,8 @@ class ForceInset:
             ax.axhline(lim, color="0.4", ls=":", lw=1.0)
         ax.plot(t, u[:, 0], "-", color="tab:red", lw=2.2, alpha=0.8, label="u_l")
         ax.plot(t, u[:, 1], "--", color="tab:green", lw=1.3, label="u_r")
-        ax.set_ylim(-8, 108)
-        ax.set_ylabel("PWM [0, 100]", fontsize=9)
+        ax.set_ylim(-0.08 * PWM_MAX, 1.08 * PWM_MAX)
+        ax.set_ylabel(f"PWM [0, {PWM_MAX:g}]", fontsize=9)
         # above the panel, right of the read-out: inside, the cursor would cut through it
         ax.legend(fontsize=9, loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2,
                   borderaxespad=0.1, frameon=False, handlelength=1.6)
