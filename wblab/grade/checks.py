@@ -15,6 +15,10 @@ from wblab.trajectory import Trajectory
 _NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
 
 
+#: How a measured value stood against its bound, by (comparison, passed): every message,
+#: picture and page writes it from here.
+COMPARISON_SIGNS = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
+
 _STEP_FIELD = {"rise_time": "rise_time", "overshoot": "overshoot_pct", "damping": "zeta",
                "settling_time": "settling_time", "steady_state_error": "steady_state_error"}
 
@@ -193,8 +197,7 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
         msg = ("PWM commands stayed in [0, 100]" if passed else
                f"PWM commands left [0, 100] by up to {value:.3g} PWM before clipping")
     else:
-        op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-        msg = (f"{phrase} {_fmt(value, unit)} {op[(check.comparison, passed)]} "
+        msg = (f"{phrase} {_fmt(value, unit)} {COMPARISON_SIGNS[(check.comparison, passed)]} "
                f"{_fmt(check.bound, unit)}{where}")
         if note:
             msg += f" ({note})"

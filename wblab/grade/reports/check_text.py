@@ -74,8 +74,9 @@ def comparison_text(c: CheckResult) -> str:
     comparison, ok = _bound_held(c)
     if ok is None:
         return ""
-    op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-    return f" {op[(comparison, bool(ok))]} {with_unit(finite_or_none(c.bound), metric_unit(c.metric))}"
+    from wblab.grade.checks import COMPARISON_SIGNS
+
+    return f" {COMPARISON_SIGNS[(comparison, bool(ok))]} {with_unit(finite_or_none(c.bound), metric_unit(c.metric))}"
 
 
 def _relative(metric: str) -> str:
