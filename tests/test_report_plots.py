@@ -181,6 +181,15 @@ def test_a_force_check_is_drawn_against_the_rubrics_bound(lab5):
     assert seg[0][0] == pytest.approx(0.0)
     assert sorted([seg[0][1], seg[1][1]]) == pytest.approx([-force.bound, force.bound])
     assert any(f"{force.measured:.3g} N" in s for s in _texts(fig))
+    # The number written, by hand: F = k_m(u_l + u_r) at t = 0 against the closed form
+    # F_e = (m1 l1 − m2 l2) g cos θ / (l1 cos φ) of the scenario's plant.
+    (scen,) = [s for s in lab5["rubric"].scenarios if s.name == "hold level"]
+    p, k = scen.plant, int(np.argmin(np.abs(traj.t - 0.0)))
+    phi, theta = traj.x[k, 0], traj.x[k, 1]
+    F_e = (p.m1 * p.l1 - p.m2 * p.l2) * p.g * np.cos(theta) / (p.l1 * np.cos(phi))
+    by_hand = abs(p.km * (traj.commands[k, 0] + traj.commands[k, 1]) - F_e)
+    assert force.measured == pytest.approx(by_hand, rel=1e-12)
+    assert any(f"|F − F_e| {by_hand:.3g} N" in s for s in _texts(fig))
     _close(fig)
 
 
