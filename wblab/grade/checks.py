@@ -10,8 +10,11 @@ import numpy as np
 from wblab.grade.results import NOT_SCORED, CheckResult
 from wblab.grade.rubric import METRICS, Check, Scenario
 from wblab.metrics import StepMetrics, edge_metrics, shape_of_arrived_step
+from wblab.params import PWM_MAX
 from wblab.trajectory import Trajectory
 
+#: What ``pwm_limits`` judges (Appendix B), as every message, picture and page writes it.
+PWM_RANGE = f"[0, {PWM_MAX:g}]"
 _NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
 
 
@@ -114,7 +117,7 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
         return float(np.max(np.abs(F - F_e))), "", None
     cmd = traj.commands
     if check.metric == "pwm_limits":
-        return float(max(0.0, np.max(cmd) - 100.0, -np.min(cmd))), "", None
+        return float(max(0.0, np.max(cmd) - PWM_MAX, -np.min(cmd))), "", None
     if check.metric == "saturation_fraction":
         return traj.clipped_fraction(), "", None
     raise AssertionError(check.metric)  # "finite" is decided by how the scenario ended
@@ -194,8 +197,8 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
                            message=f"{phrase} not measured{where}: {note}", **base)
     passed, frac = credit(check, value)
     if check.metric == "pwm_limits":
-        msg = ("PWM commands stayed in [0, 100]" if passed else
-               f"PWM commands left [0, 100] by up to {value:.3g} PWM before clipping")
+        msg = (f"PWM commands stayed in {PWM_RANGE}" if passed else
+               f"PWM commands left {PWM_RANGE} by up to {value:.3g} PWM before clipping")
     else:
         msg = (f"{phrase} {_fmt(value, unit)} {COMPARISON_SIGNS[(check.comparison, passed)]} "
                f"{_fmt(check.bound, unit)}{where}")

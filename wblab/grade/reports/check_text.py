@@ -101,7 +101,9 @@ def bound_cell(c: CheckResult) -> str:
     from wblab.grade.rubric import METRICS
 
     if c.metric == "pwm_limits":
-        return "within [0, 100] PWM"
+        from wblab.grade.checks import PWM_RANGE
+
+        return f"within {PWM_RANGE} PWM"
     v = finite_or_none(c.bound)
     if v is None:
         return "—"

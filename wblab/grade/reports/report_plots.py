@@ -318,16 +318,18 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
 def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, head: str) -> bool:
     """``pwm_limits`` (the band [0, 100] and the worst excursion), ``saturation_fraction`` and
     ``finite`` on the PWM panel."""
+    from wblab.grade.checks import PWM_RANGE
+
     ax, t = pa.ax, traj.t
     cmd = traj.commands
     if c.metric == "pwm_limits":
-        _band(ax, pa.t_span, *PWM_LIMITS, color, _wrap(f"{head}; allowed [0, 100] PWM"))
+        _band(ax, pa.t_span, *PWM_LIMITS, color, _wrap(f"{head}; allowed {PWM_RANGE} PWM"))
         if len(t) and np.isfinite(cmd).any():
             over = np.maximum(cmd - PWM_LIMITS[1], PWM_LIMITS[0] - cmd)
             over = np.where(np.isfinite(over), over, -np.inf)
             j, side = np.unravel_index(int(np.argmax(over)), over.shape)
             worst = max(0.0, float(over[j, side]))
-            txt = (f"left [0, 100] by {short_number(worst)} PWM" if worst > 0 else "within [0, 100]")
+            txt = (f"left {PWM_RANGE} by {short_number(worst)} PWM" if worst > 0 else f"within {PWM_RANGE}")
             pa.note(float(t[j]), float(cmd[j, side]), f"{txt}: {result_text(c)}", color)
         return True
     if c.metric in ("saturation_fraction", "finite"):
