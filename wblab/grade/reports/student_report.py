@@ -28,7 +28,8 @@ from pathlib import Path
 from wblab.grade.reports.atomic import atomic_write_bytes, atomic_write_text
 from wblab.grade.reports.check_text import bound_cell, measured_cell, status_label
 from wblab.grade.reports.report_plots import scenario_png
-from wblab.grade.reports.sanitize import markdown_text, points_text, safe_filename
+from wblab.grade.reports.sanitize import markdown_text as md  # the summary's many cells
+from wblab.grade.reports.sanitize import points_text, safe_filename
 from wblab.grade.results import CheckResult, StudentResult
 from wblab.trajectory import Trajectory
 
@@ -83,9 +84,6 @@ def png_names(scenarios: list[str]) -> dict[str, str]:
 
 
 # Summary ----------------------------------------------------------------------------------------
-
-md = markdown_text  # the name the summary's many cells read best with
-
 
 def summary_markdown(student: StudentResult, pictures: dict[str, str], *,
                      show_hidden: bool = False) -> str:
