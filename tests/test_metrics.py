@@ -427,3 +427,16 @@ def test_the_shape_of_a_step_that_never_arrived_is_cleared():
     y = 1 - np.exp(-3 * np.clip(t - 1, 0, None)) * (t >= 1)
     good = step_metrics(t, np.where(t >= 1, y, 0.0), 1.0, t_step=1.0)
     assert shape_of_arrived_step(good) is good
+
+
+@pytest.mark.parametrize("tau, t_step, y0, r", [(0.3, 0.0, 0.0, 1.0), (0.8, 1.5, 0.2, -0.4)])
+def test_rise_crossings_are_the_first_order_closed_form(tau, t_step, y0, r):
+    """rise_start and rise_end (the 10 % and 90 % crossings the report picture marks) against
+    y = y0 + Δ(1 − e^{−(t − t_step)/τ}): p = 1 − e^{−t/τ} crosses p at t = −τ ln(1 − p)."""
+    t = np.linspace(0.0, t_step + 10 * tau, 20001)
+    y = np.where(t < t_step, y0, y0 + (r - y0) * (1 - np.exp(-(t - t_step) / tau)))
+    m = step_metrics(t, y, r, y0=y0, t_step=t_step)
+    assert m.rise_start == pytest.approx(-tau * math.log(0.9), abs=1e-6)
+    assert m.rise_end == pytest.approx(-tau * math.log(0.1), abs=1e-6)
+    assert m.rise_time == pytest.approx(m.rise_end - m.rise_start)
+    assert m.rise_time == pytest.approx(tau * math.log(9.0), abs=1e-6)
