@@ -103,6 +103,27 @@ def test_a_pwm_check_gets_a_pwm_panel_with_the_limits_and_the_worst_excursion(la
     _close(fig)
 
 
+def test_the_saturation_note_is_the_share_of_periods_with_a_command_outside_the_range(lab6):
+    """The "saturated N % of the time" note: the grader's clipped_fraction, and by hand the share
+    of loop periods in which either command left [0, PWM_MAX] (the plant clips exactly those)."""
+    from wblab.params import PWM_MAX
+
+    result, trajs = lab6["carol_saturates"]
+    traj = trajs["pitch step"]
+    cmd = traj.commands
+    by_hand = float(np.mean(np.any((cmd < 0.0) | (cmd > PWM_MAX), axis=1)))
+    assert 0.0 < by_hand < 1.0
+    assert traj.clipped_fraction() == pytest.approx(by_hand)
+    pwm = next(c for c in result.checks if c.scenario == "pitch step" and c.metric == "pwm_limits")
+    sat = replace(pwm, name="saturation", metric="saturation_fraction",
+                  measured=traj.clipped_fraction(), bound=1.0, passed=True, score=pwm.max_score)
+    fig = scenario_figure(traj, [sat], "t")
+    fig.canvas.draw()
+    assert any(f"saturated {100 * by_hand:.3g} % of the time" in s.replace("\n", " ")
+               for s in _texts(fig)), _texts(fig)
+    _close(fig)
+
+
 def test_no_pwm_panel_without_a_pwm_check(lab6):
     result, trajs = lab6["alice_good"]
     angle_only = [c for c in result.checks if c.scenario == "pitch step" and c.metric == "rise_time"]
