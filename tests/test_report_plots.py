@@ -103,6 +103,27 @@ def test_a_pwm_check_gets_a_pwm_panel_with_the_limits_and_the_worst_excursion(la
     _close(fig)
 
 
+def test_the_saturation_note_is_the_share_of_periods_with_a_command_outside_the_range(lab6):
+    """The "saturated N % of the time" note: the grader's clipped_fraction, and by hand the share
+    of loop periods in which either command left [0, PWM_MAX] (the plant clips exactly those)."""
+    from wblab.params import PWM_MAX
+
+    result, trajs = lab6["carol_saturates"]
+    traj = trajs["pitch step"]
+    cmd = traj.commands
+    by_hand = float(np.mean(np.any((cmd < 0.0) | (cmd > PWM_MAX), axis=1)))
+    assert 0.0 < by_hand < 1.0
+    assert traj.clipped_fraction() == pytest.approx(by_hand)
+    pwm = next(c for c in result.checks if c.scenario == "pitch step" and c.metric == "pwm_limits")
+    sat = replace(pwm, name="saturation", metric="saturation_fraction",
+                  measured=traj.clipped_fraction(), bound=1.0, passed=True, score=pwm.max_score)
+    fig = scenario_figure(traj, [sat], "t")
+    fig.canvas.draw()
+    assert any(f"saturated {100 * by_hand:.3g} % of the time" in s.replace("\n", " ")
+               for s in _texts(fig)), _texts(fig)
+    _close(fig)
+
+
 def test_no_pwm_panel_without_a_pwm_check(lab6):
     result, trajs = lab6["alice_good"]
     angle_only = [c for c in result.checks if c.scenario == "pitch step" and c.metric == "rise_time"]
@@ -138,6 +159,25 @@ def test_the_rise_time_marks_are_step_metrics_own_points(lab6):
     _close(fig)
 
 
+def test_a_signals_edges_are_measured_once_per_picture(lab6, monkeypatch):
+    """Rise time, overshoot and settling on one signal read the same edges: the picture measures
+    them once, not once per check (each check still gets its own marks)."""
+    import wblab.metrics
+
+    calls = []
+    real = wblab.metrics.step_metrics  # edge_metrics calls it once per edge
+    monkeypatch.setattr(wblab.metrics, "step_metrics",
+                        lambda *a, **k: calls.append(1) or real(*a, **k))
+    fig, checks, _ = _figure(lab6, "alice_good", "pitch step")
+    steps = [c for c in checks if c.metric in ("rise_time", "overshoot", "damping", "settling_time",
+                                               "steady_state_error")]
+    assert len({c.signal for c in steps}) == 1 and len(steps) >= 2
+    scen = lab6["rubric"].scenarios[0]
+    assert scen.name == "pitch step"
+    assert len(calls) == len(scen.theta_ref.edges(scen.duration))
+    _close(fig)
+
+
 def test_a_check_skipped_by_requires_is_grey_and_not_scored_not_failed(lab5):
     fig, checks, _ = _figure(lab5, "dave_wrong_fe", "square wave")
     pwm = next(c for c in checks if c.metric == "pwm_limits")
@@ -162,6 +202,15 @@ def test_a_force_check_is_drawn_against_the_rubrics_bound(lab5):
     assert seg[0][0] == pytest.approx(0.0)
     assert sorted([seg[0][1], seg[1][1]]) == pytest.approx([-force.bound, force.bound])
     assert any(f"{force.measured:.3g} N" in s for s in _texts(fig))
+    # The number written, by hand: F = k_m(u_l + u_r) at t = 0 against the closed form
+    # F_e = (m1 l1 − m2 l2) g cos θ / (l1 cos φ) of the scenario's plant.
+    (scen,) = [s for s in lab5["rubric"].scenarios if s.name == "hold level"]
+    p, k = scen.plant, int(np.argmin(np.abs(traj.t - 0.0)))
+    phi, theta = traj.x[k, 0], traj.x[k, 1]
+    F_e = (p.m1 * p.l1 - p.m2 * p.l2) * p.g * np.cos(theta) / (p.l1 * np.cos(phi))
+    by_hand = abs(p.km * (traj.commands[k, 0] + traj.commands[k, 1]) - F_e)
+    assert force.measured == pytest.approx(by_hand, rel=1e-12)
+    assert any(f"|F − F_e| {by_hand:.3g} N" in s for s in _texts(fig))
     _close(fig)
 
 

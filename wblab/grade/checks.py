@@ -10,10 +10,17 @@ import numpy as np
 from wblab.grade.results import NOT_SCORED, CheckResult
 from wblab.grade.rubric import METRICS, Check, Scenario
 from wblab.metrics import StepMetrics, edge_metrics, shape_of_arrived_step
+from wblab.params import PWM_MAX
 from wblab.trajectory import Trajectory
 
+#: What ``pwm_limits`` judges (Appendix B), as every message, picture and page writes it.
+PWM_RANGE = f"[0, {PWM_MAX:g}]"
 _NEEDS_ARRIVAL = {"overshoot", "damping", "settling_time"}
 
+
+#: How a measured value stood against its bound, by (comparison, passed): every message,
+#: picture and page writes it from here.
+COMPARISON_SIGNS = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
 
 _STEP_FIELD = {"rise_time": "rise_time", "overshoot": "overshoot_pct", "damping": "zeta",
                "settling_time": "settling_time", "steady_state_error": "steady_state_error"}
@@ -61,10 +68,16 @@ def edge_steps(check: Check, scen: Scenario, traj: Trajectory) -> list[StepMetri
     """The step metrics of each edge a step check measures, as the grader reads them (overshoot,
     ζ and settling cleared on a step that never arrived)."""
     ms = edge_metrics(traj.t, traj.angle(check.signal), edges=check_edges(check, scen))
+    return [as_graded(check, m) for m in ms]
+
+
+def as_graded(check, m: StepMetrics) -> StepMetrics:
+    """An edge's step metrics as ``check`` (a rubric Check or its CheckResult: only the metric
+    is read) reads them: overshoot, ζ and settling cleared on a step that never arrived."""
     # Overshoot, damping and settling describe a step that arrived: a response that never
     # reached 90 % of it (no motion, the wrong way, or stuck short) has none to measure, and
     # "0 % overshoot" would give a do-nothing controller the points.
-    return [shape_of_arrived_step(m) for m in ms] if check.metric in _NEEDS_ARRIVAL else ms
+    return shape_of_arrived_step(m) if check.metric in _NEEDS_ARRIVAL else m
 
 
 def _step_value(traj: Trajectory, check: Check, scen: Scenario) -> tuple[float | None, str, float | None]:
@@ -104,7 +117,7 @@ def measure(check: Check, scen: Scenario, traj: Trajectory) -> tuple[float | Non
         return float(np.max(np.abs(F - F_e))), "", None
     cmd = traj.commands
     if check.metric == "pwm_limits":
-        return float(max(0.0, np.max(cmd) - 100.0, -np.min(cmd))), "", None
+        return float(max(0.0, np.max(cmd) - PWM_MAX, -np.min(cmd))), "", None
     if check.metric == "saturation_fraction":
         return traj.clipped_fraction(), "", None
     raise AssertionError(check.metric)  # "finite" is decided by how the scenario ended
@@ -187,11 +200,10 @@ def score_check(check: Check, scen: Scenario, traj: Trajectory | None,
                            message=f"{phrase} not measured{where}: {note}", **base)
     passed, frac = credit(check, value)
     if check.metric == "pwm_limits":
-        msg = ("PWM commands stayed in [0, 100]" if passed else
-               f"PWM commands left [0, 100] by up to {value:.3g} PWM before clipping")
+        msg = (f"PWM commands stayed in {PWM_RANGE}" if passed else
+               f"PWM commands left {PWM_RANGE} by up to {value:.3g} PWM before clipping")
     else:
-        op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-        msg = (f"{phrase} {_fmt(value, unit)} {op[(check.comparison, passed)]} "
+        msg = (f"{phrase} {_fmt(value, unit)} {COMPARISON_SIGNS[(check.comparison, passed)]} "
                f"{_fmt(check.bound, unit)}{where}")
         if note:
             msg += f" ({note})"

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from wblab.errors import WblabError
+from wblab.params import PWM_MAX
 from wblab.trajectory import ANGLE_SYMBOLS, REFERENCE_COLUMNS, Trajectory
 
 
@@ -94,7 +95,7 @@ def trajectory_figure(traj: Trajectory, title: str | None = None):
                     label=f"{sym}_c (reference)")
         ax.set_ylabel(f"{sym} (deg)")
     ax = axes[3]
-    ax.axhspan(0, 100, color="tab:green", alpha=0.08, label="PWM range [0, 100]")
+    ax.axhspan(0, PWM_MAX, color="tab:green", alpha=0.08, label=f"PWM range [0, {PWM_MAX:g}]")
     same = bool(np.allclose(traj.u[:, 0], traj.u[:, 1]))
     # u_l wide and solid, u_r thin and dashed on top: where they coincide both still show.
     ax.plot(t, traj.u[:, 0], "-", color="tab:red", lw=2.4, alpha=0.8, label="u_l applied")
@@ -128,21 +129,22 @@ def plot_comparison(ref: Trajectory, yours: Trajectory, path: Path | str, title:
     plt = file_pyplot()
     fig, axes = plt.subplots(4, 1, figsize=(9.5, 9.5), sharex=True, layout="constrained")
     deg = np.degrees
-    for ax, name, col in zip(axes[:3], ("phi", "theta", "psi"), (0, 1, 2)):
+    names = ("phi", "theta", "psi")
+    for ax, name in zip(axes[:3], names):
         sym = ANGLE_SYMBOLS[name]
-        ax.plot(ref.t, deg(ref.x[:, col]), label=f"{sym}: reference plant")
-        ax.plot(yours.t, deg(yours.x[:, col]), "--", label=f"{sym}: your model")
-        if ref.reference(name) is not None and uses_reference(ref, name):
-            ax.plot(ref.t, deg(ref.reference(name)), ":", color="0.4", label=f"{sym}_c (command)")
+        ax.plot(ref.t, deg(ref.angle(name)), label=f"{sym}: reference plant")
+        ax.plot(yours.t, deg(yours.angle(name)), "--", label=f"{sym}: your model")
+        command = ref.reference(name)
+        if command is not None and uses_reference(ref, name):
+            ax.plot(ref.t, deg(command), ":", color="0.4", label=f"{sym}_c (command)")
         ax.set_ylabel(f"{sym} (deg)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     ax = axes[3]
-    for name, col in (("phi", 0), ("theta", 1), ("psi", 2)):
-        ax.plot(ref.t, deg(yours.x[:, col] - ref.x[:, col]), label=f"Δ{ANGLE_SYMBOLS[name]}")
+    for name in names:
+        ax.plot(ref.t, deg(yours.angle(name) - ref.angle(name)), label=f"Δ{ANGLE_SYMBOLS[name]}")
     ax.set_ylabel("yours − reference (deg)")
     ax.set_xlabel("t (s)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        _outside_legend(ax)
     fig.suptitle(f"{title}: {ref.meta.get('controller', '')} on the {model_title(ref)}")
     save_figure(fig, path)

@@ -74,8 +74,9 @@ def comparison_text(c: CheckResult) -> str:
     comparison, ok = _bound_held(c)
     if ok is None:
         return ""
-    op = {("max", True): "≤", ("max", False): ">", ("min", True): "≥", ("min", False): "<"}
-    return f" {op[(comparison, bool(ok))]} {with_unit(finite_or_none(c.bound), metric_unit(c.metric))}"
+    from wblab.grade.checks import COMPARISON_SIGNS
+
+    return f" {COMPARISON_SIGNS[(comparison, bool(ok))]} {with_unit(finite_or_none(c.bound), metric_unit(c.metric))}"
 
 
 def _relative(metric: str) -> str:
@@ -100,7 +101,9 @@ def bound_cell(c: CheckResult) -> str:
     from wblab.grade.rubric import METRICS
 
     if c.metric == "pwm_limits":
-        return "within [0, 100] PWM"
+        from wblab.grade.checks import PWM_RANGE
+
+        return f"within {PWM_RANGE} PWM"
     v = finite_or_none(c.bound)
     if v is None:
         return "—"

@@ -100,14 +100,18 @@ class _Context:
         if self.ended is None and verdict not in ("", "ok") and "scenario_spec" not in meta:
             self.ended = message  # a trajectory built without the engine's meta
         self.plant = getattr(self.spec, "plant", None)
+        # edge_metrics of a check's edges by (signal, rubric edge): several step checks on one
+        # signal (rise, overshoot, settling) measure the same edges, computed once per picture
+        self.edge_metrics: dict = {}
 
 
 # Step metrics of the edge a check measured ------------------------------------------------------
 
 def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
-    """The StepMetrics of the edge ``c`` measured (None if there is none), by the grader's own
-    :func:`wblab.grade.checks.edge_steps` when the scenario is known; else from the reference
-    samples (the window ending where the reference next jumps, as edge_metrics ends it)."""
+    """The StepMetrics of the edge ``c`` measured (None if there is none), as the grader's own
+    :func:`wblab.grade.checks.edge_steps` reads it when the scenario is known (each signal's edges
+    measured once per picture); else from the reference samples (the window ending where the
+    reference next jumps, as edge_metrics ends it)."""
     from wblab.errors import WblabError
 
     edge = finite_or_none(c.edge_time)
@@ -115,16 +119,22 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         return None
     d = ctx.defs.get(c.name)
     if ctx.spec is not None and d is not None and ctx.spec.reference(c.signal) is not None:
-        from wblab.grade.checks import edge_steps
+        from wblab.grade.checks import as_graded, check_edges
+        from wblab.metrics import edge_metrics
 
-        try:
-            for m in edge_steps(d, ctx.spec, traj):
-                if abs(m.step_time - edge) < 1e-9:
-                    return m
-        except (WblabError, IndexError):
-            return None
+        key = (d.signal, d.edge)
+        if key not in ctx.edge_metrics:
+            try:  # what checks.edge_steps measures, before as_graded
+                ctx.edge_metrics[key] = edge_metrics(traj.t, traj.angle(d.signal),
+                                                     edges=check_edges(d, ctx.spec))
+            except (WblabError, IndexError):
+                ctx.edge_metrics[key] = []
+        for m in ctx.edge_metrics[key]:
+            if abs(m.step_time - edge) < 1e-9:
+                return as_graded(d, m)
         return None
-    from wblab.metrics import shape_of_arrived_step, step_metrics
+    from wblab.grade.checks import as_graded
+    from wblab.metrics import step_metrics
 
     t, r_col = traj.t, traj.reference(c.signal)
     if r_col is None or len(t) < 2:
@@ -138,7 +148,7 @@ def _step_of(c: CheckResult, ctx: _Context, traj: Trajectory):
         m = step_metrics(t, traj.angle(c.signal), float(r_col[k]), t_step=edge, t_end=end)
     except WblabError:  # unusable samples: draw no marks, never crash
         return None
-    return shape_of_arrived_step(m) if c.metric in ("overshoot", "damping", "settling_time") else m
+    return as_graded(c, m)
 
 
 # Drawing one check -------------------------------------------------------------------------------
@@ -308,16 +318,18 @@ def _draw_angle_check(pa: _Axes, c: CheckResult, ctx: _Context, traj: Trajectory
 def _draw_pwm_check(pa: _Axes, c: CheckResult, traj: Trajectory, color: str, head: str) -> bool:
     """``pwm_limits`` (the band [0, 100] and the worst excursion), ``saturation_fraction`` and
     ``finite`` on the PWM panel."""
+    from wblab.grade.checks import PWM_RANGE
+
     ax, t = pa.ax, traj.t
     cmd = traj.commands
     if c.metric == "pwm_limits":
-        _band(ax, pa.t_span, *PWM_LIMITS, color, _wrap(f"{head}; allowed [0, 100] PWM"))
+        _band(ax, pa.t_span, *PWM_LIMITS, color, _wrap(f"{head}; allowed {PWM_RANGE} PWM"))
         if len(t) and np.isfinite(cmd).any():
             over = np.maximum(cmd - PWM_LIMITS[1], PWM_LIMITS[0] - cmd)
             over = np.where(np.isfinite(over), over, -np.inf)
             j, side = np.unravel_index(int(np.argmax(over)), over.shape)
             worst = max(0.0, float(over[j, side]))
-            txt = (f"left [0, 100] by {short_number(worst)} PWM" if worst > 0 else "within [0, 100]")
+            txt = (f"left {PWM_RANGE} by {short_number(worst)} PWM" if worst > 0 else f"within {PWM_RANGE}")
             pa.note(float(t[j]), float(cmd[j, side]), f"{txt}: {result_text(c)}", color)
         return True
     if c.metric in ("saturation_fraction", "finite"):
