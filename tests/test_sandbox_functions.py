@@ -412,7 +412,7 @@ def test_sleeping_spends_the_idle_budget(tmp_path, mode):
             s.call("f_full", f_rows(1))
     v = err.value.verdict
     assert v.kind == "timeout" and again.value.verdict == v
-    assert v.message.startswith("waited ") and "in f() on a batch of 8 calls (8 states of 'hover')" in v.message
+    assert v.message.startswith("waited more than the ") and "in f() on a batch of 8 calls (8 states of 'hover')" in v.message
     assert "without using the CPU" in v.message
     ended_cleanly(s)
 

@@ -223,9 +223,11 @@ class SandboxedProcess:
                 raise self._timeout(overrun)
         if meter.idle > lim.idle_seconds:
             what = "while loading" if self._phase == "start" else self._idle_place()
+            # The budget, not the time waited: how far past it the watchdog looked is timing,
+            # as for the CPU budgets above.
             raise self._timeout(
-                f"waited {meter.idle:.1f} s {what} without using the CPU, more than the "
-                f"{lim.idle_seconds:g} s allowed (time.sleep, input(), a lock that is never released?)")
+                f"waited more than the {lim.idle_seconds:g} s allowed {what} without using the CPU "
+                "(time.sleep, input(), a lock that is never released?)")
 
     def _spawn(self) -> None:
         self._tmp = Path(tempfile.mkdtemp(prefix="wblab-sandbox-"))
